@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.25)
+project(brickfmt VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BRICKFMT_BUILD_TESTS "Build the tests" ON)
+option(BRICKFMT_BUILD_BENCH "Build the benchmarks" ON)
+option(BRICKFMT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+if(BRICKFMT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+find_package(BZip2 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(TBB REQUIRED)
+find_package(Threads REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+set(BRICKFMT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-missing-field-initializers)
+
+add_subdirectory(layout)
+add_subdirectory(libbrickfmt)
+add_subdirectory(tools)
+if(BRICKFMT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BRICKFMT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# Exported package: find_package(brickfmt) + target_link_libraries(x brickfmt::brickfmt).
+include(CMakePackageConfigHelpers)
+install(EXPORT brickfmtTargets NAMESPACE brickfmt:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/brickfmt)
+configure_package_config_file(cmake/brickfmtConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/brickfmtConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/brickfmt)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/brickfmtConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/brickfmtConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/brickfmtConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/brickfmt)
+install(DIRECTORY libbrickfmt/include/brickfmt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

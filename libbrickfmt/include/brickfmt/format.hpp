@@ -1,0 +1,105 @@
+// What a .brick file holds, as plain values: the file description (volume,
+// bricking, levels), brick records and per-level histograms. spec/FORMAT.md
+// describes the bytes; these are the parsed forms the Reader hands out.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "brickfmt/codec.hpp"
+#include "brickfmt/geometry.hpp"
+#include "brickfmt/layout.hpp"
+#include "brickfmt/types.hpp"
+
+namespace brickfmt {
+
+// The format version this library writes. A reader rejects an unknown major
+// version and accepts any minor version of a major it knows.
+inline constexpr std::uint16_t kFormatVersionMajor = 1;
+inline constexpr std::uint16_t kFormatVersionMinor = 0;
+
+// How coarse levels are made. Pinned numeric IDs, written into files.
+enum class DownsampleFilter : std::uint8_t {
+  kMean = 0, kMedian = 1, kMin = 2, kMax = 3, kMode = 4, kNearest = 5,
+};
+const char* filter_name(DownsampleFilter f);
+std::optional<DownsampleFilter> parse_filter(std::string_view name);
+
+struct FileDescription {
+  std::uint16_t version_major = kFormatVersionMajor;
+  std::uint16_t version_minor = kFormatVersionMinor;
+  VolumeDesc volume;
+  Vec3u brick_inner{64, 64, 64};
+  std::uint32_t ghost = 1;
+  Layout layout = Layout::kHilbert;
+  std::uint64_t layout_seed = 0;
+  DownsampleFilter filter = DownsampleFilter::kMean;
+  CodecSpec codec;  // as requested; each brick records what it really used
+  std::vector<LevelGeometry> levels;
+};
+
+// Brick record flags. Bits 1..7 are reserved: a reader rejects them.
+enum BrickFlags : std::uint8_t { kBrickConstant = 1u << 0 };
+
+// One scalar in the voxel's own type, kept as its 8 little-endian bytes
+// (narrower types use the low bytes; the rest are zero). Exact for every type,
+// including int64/uint64 extremes and float NaN payloads.
+struct ScalarBits {
+  std::array<std::uint8_t, 8> bytes{};
+  template <class T>
+  T as() const {
+    T v;
+    std::memcpy(&v, bytes.data(), sizeof(T));
+    return v;
+  }
+  template <class T>
+  static ScalarBits of(T v) {
+    ScalarBits s;
+    std::memcpy(s.bytes.data(), &v, sizeof(T));
+    return s;
+  }
+  bool operator==(const ScalarBits&) const = default;
+};
+
+// The value as a double (rounded for 64-bit integers beyond 2^53).
+double scalar_to_double(VoxelType type, const ScalarBits& s);
+// Exact decimal text: integers in full, floats with round-trip precision,
+// "nan", "inf", "-inf" for the specials.
+std::string scalar_to_string(VoxelType type, const ScalarBits& s);
+
+struct BrickRecord {
+  std::uint64_t offset = 0;        // absolute byte offset of the stored bytes (0 if none)
+  std::uint64_t stored_bytes = 0;  // 0 for constant bricks
+  std::uint64_t checksum = 0;      // XXH3-64 (seed 0) of the stored bytes
+  CodecId codec = CodecId::kNone;
+  std::int8_t codec_level = 0;
+  std::uint8_t filters = 0;  // FilterBits
+  std::uint8_t flags = 0;    // BrickFlags
+  // Per component, over the whole stored box (inner voxels and ghosts). NaNs are
+  // ignored; a brick of only NaNs has min = max = its first NaN.
+  std::array<ScalarBits, 4> min{};
+  std::array<ScalarBits, 4> max{};
+
+  bool is_constant() const { return (flags & kBrickConstant) != 0; }
+};
+
+// Per level and component: counts of the level's voxels (each voxel once,
+// ghosts excluded) by the top 16 bits of their order-preserving key (see the
+// spec), so bins are exact values for 8- and 16-bit types. NaNs count apart.
+struct LevelHistogram {
+  std::uint32_t first_bin = 0;
+  std::vector<std::uint64_t> counts;  // bins first_bin .. first_bin + counts.size() - 1
+  std::uint64_t nan_count = 0;
+};
+
+// The inclusive value range of histogram bin `bin` for this type.
+void histogram_bin_range(VoxelType type, std::uint32_t bin, ScalarBits* lo, ScalarBits* hi);
+// Number of bins the type uses: 256 for 8-bit types, 65536 otherwise.
+std::uint32_t histogram_bin_count(VoxelType type);
+
+}  // namespace brickfmt

@@ -1,0 +1,167 @@
+#include "cli_common.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "brickfmt/format.hpp"
+#include "brickfmt/version.hpp"
+
+namespace brickcli {
+
+int exit_code_for(const brickfmt::Status& s) {
+  using brickfmt::ErrorCode;
+  switch (s.code()) {
+    case ErrorCode::kOk: return kExitOk;
+    case ErrorCode::kInvalidArgument: return kExitUsage;
+    case ErrorCode::kIo: return kExitIo;
+    case ErrorCode::kCorrupt: return kExitCorrupt;
+    case ErrorCode::kUnsupported: return kExitUnsupported;
+    case ErrorCode::kOutOfMemory: return kExitMemory;
+    case ErrorCode::kCancelled: return kExitCancelled;
+    case ErrorCode::kInternal: return kExitInternal;
+  }
+  return kExitInternal;
+}
+
+std::optional<std::uint64_t> parse_size(std::string_view text) {
+  std::string s(text);
+  if (s.empty()) return std::nullopt;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end == s.c_str() || errno != 0 || !(v >= 0) || !std::isfinite(v)) return std::nullopt;
+  std::string unit(end);
+  for (char& c : unit) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  double mult = 1;
+  if (unit.empty() || unit == "b") {
+    mult = 1;
+  } else if (unit == "k" || unit == "kb" || unit == "kib") {
+    mult = 1024.0;
+  } else if (unit == "m" || unit == "mb" || unit == "mib") {
+    mult = 1024.0 * 1024;
+  } else if (unit == "g" || unit == "gb" || unit == "gib") {
+    mult = 1024.0 * 1024 * 1024;
+  } else if (unit == "t" || unit == "tb" || unit == "tib") {
+    mult = 1024.0 * 1024 * 1024 * 1024;
+  } else {
+    return std::nullopt;
+  }
+  const double bytes = v * mult;
+  if (bytes > 9.2e18) return std::nullopt;
+  return static_cast<std::uint64_t>(bytes);
+}
+
+std::string format_bytes(std::uint64_t bytes) {
+  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+  double v = static_cast<double>(bytes);
+  int u = 0;
+  while (v >= 1024 && u < 4) {
+    v /= 1024;
+    ++u;
+  }
+  char buf[32];
+  if (u == 0) {
+    std::snprintf(buf, sizeof buf, "%llu B", static_cast<unsigned long long>(bytes));
+  } else {
+    std::snprintf(buf, sizeof buf, "%.2f %s", v, units[u]);
+  }
+  return buf;
+}
+
+namespace {
+template <class T, class Parse>
+std::optional<std::array<T, 3>> parse_vec3(std::string_view text, bool allow_scalar, Parse parse) {
+  std::array<T, 3> out{};
+  std::string s(text);
+  for (char& c : s) {
+    if (c == 'x' || c == 'X') c = ',';
+  }
+  std::size_t start = 0;
+  int n = 0;
+  while (n < 3) {
+    const std::size_t comma = s.find(',', start);
+    const std::string part = s.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    auto v = parse(part);
+    if (!v) return std::nullopt;
+    out[n++] = *v;
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (start < s.size() && n == 3 && s.find(',', start) != std::string::npos) return std::nullopt;
+  if (n == 1 && allow_scalar) return std::array<T, 3>{out[0], out[0], out[0]};
+  if (n != 3) return std::nullopt;
+  return out;
+}
+}  // namespace
+
+std::optional<brickfmt::Vec3u> parse_vec3u(std::string_view text, bool allow_scalar) {
+  return parse_vec3<std::uint64_t>(text, allow_scalar, [](const std::string& p) -> std::optional<std::uint64_t> {
+    if (p.empty() || p.find_first_not_of("0123456789") != std::string::npos || p.size() > 18) return std::nullopt;
+    return std::stoull(p);
+  });
+}
+
+std::optional<brickfmt::Vec3d> parse_vec3d(std::string_view text, bool allow_scalar) {
+  return parse_vec3<double>(text, allow_scalar, [](const std::string& p) -> std::optional<double> {
+    char* end = nullptr;
+    const double v = std::strtod(p.c_str(), &end);
+    if (p.empty() || *end != '\0' || !std::isfinite(v)) return std::nullopt;
+    return v;
+  });
+}
+
+namespace {
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_signal(int) { g_interrupted.store(true); }
+}  // namespace
+
+void install_interrupt_handler() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGHUP, &sa, nullptr);
+}
+
+bool interrupted() { return g_interrupted.load(); }
+
+ProgressLine::ProgressLine(bool enabled)
+    : enabled_(enabled && ::isatty(STDERR_FILENO) != 0),
+      start_(std::chrono::steady_clock::now()), last_(start_) {}
+
+ProgressLine::~ProgressLine() { finish(); }
+
+void ProgressLine::update(double fraction, std::uint64_t done_bytes, const std::string& note) {
+  if (!enabled_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (drawn_ && now - last_ < std::chrono::milliseconds(200) && fraction < 1.0) return;
+  last_ = now;
+  const double secs = std::chrono::duration<double>(now - start_).count();
+  const double rate = secs > 0 ? static_cast<double>(done_bytes) / secs : 0;
+  const double eta = fraction > 0 ? secs * (1 - fraction) / fraction : 0;
+  std::fprintf(stderr, "\r\033[K%5.1f%%  %s/s  ETA %.0fs  %s", 100.0 * fraction,
+               format_bytes(static_cast<std::uint64_t>(rate)).c_str(), eta, note.c_str());
+  std::fflush(stderr);
+  drawn_ = true;
+}
+
+void ProgressLine::finish() {
+  if (enabled_ && drawn_) {
+    std::fprintf(stderr, "\r\033[K");
+    std::fflush(stderr);
+  }
+  drawn_ = false;
+}
+
+std::string version_string() {
+  return std::string("brickfmt ") + brickfmt::library_version() + " (format " +
+         std::to_string(brickfmt::kFormatVersionMajor) + "." + std::to_string(brickfmt::kFormatVersionMinor) + ")";
+}
+
+}  // namespace brickcli

@@ -1,0 +1,7 @@
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+  file(GLOB BRICK_INSPECT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  add_executable(brick-inspect ${BRICK_INSPECT_SOURCES})
+  target_link_libraries(brick-inspect PRIVATE brick_cli brickfmt CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_compile_options(brick-inspect PRIVATE ${BRICKFMT_WARNINGS})
+  install(TARGETS brick-inspect RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
