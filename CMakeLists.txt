@@ -33,7 +33,7 @@ find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
-set(BRICKFMT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-missing-field-initializers)
+set(BRICKFMT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-missing-field-initializers -Wno-restrict)  # -Wrestrict: GCC 12 false positives in std::string (PR 105329)
 
 add_subdirectory(layout)
 add_subdirectory(libbrickfmt)

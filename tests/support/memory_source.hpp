@@ -14,6 +14,8 @@
 
 namespace brickfmt::testing {
 
+__extension__ typedef __int128 TestInt128;
+
 class MemorySource final : public SlabSource {
  public:
   MemorySource(VolumeDesc desc, std::vector<std::byte> data) : desc_(std::move(desc)), data_(std::move(data)) {}
@@ -77,7 +79,7 @@ std::vector<T> reference_mean_level(const std::vector<T>& l0, const Vec3u& n0, s
     for (std::uint64_t y = 0; y < dims[1]; ++y)
       for (std::uint64_t x = 0; x < dims[0]; ++x)
         for (std::uint32_t c = 0; c < comps; ++c) {
-          __int128 isum = 0;
+          TestInt128 isum = 0;
           long double fsum = 0;
           bool first = true;
           std::uint64_t count = 0;
@@ -88,7 +90,7 @@ std::vector<T> reference_mean_level(const std::vector<T>& l0, const Vec3u& n0, s
                 if constexpr (std::is_floating_point_v<T>) {
                   fsum = first ? static_cast<long double>(v) : fsum + static_cast<long double>(v);
                 } else {
-                  isum += static_cast<__int128>(v);
+                  isum += static_cast<TestInt128>(v);
                 }
                 first = false;
                 ++count;
@@ -97,8 +99,8 @@ std::vector<T> reference_mean_level(const std::vector<T>& l0, const Vec3u& n0, s
           if constexpr (std::is_floating_point_v<T>) {
             r = static_cast<T>(fsum / static_cast<long double>(count));
           } else {
-            const __int128 n = count;
-            __int128 q = isum / n, rem = isum % n;
+            const TestInt128 n = count;
+            TestInt128 q = isum / n, rem = isum % n;
             if (rem < 0) { q -= 1; rem += n; }
             if (2 * rem > n || (2 * rem == n && (q % 2 != 0))) q += 1;
             r = static_cast<T>(q);

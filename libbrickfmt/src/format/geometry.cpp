@@ -65,9 +65,9 @@ Status validate_volume_geometry(const Vec3u& dims, const Vec3d& spacing, const V
     }
   }
   // Extents are below 2^40, so the products below cannot overflow before the checks.
-  const unsigned __int128 voxels =
-      static_cast<unsigned __int128>(dims[0]) * dims[1] * static_cast<unsigned __int128>(dims[2]);
-  if (voxels > kMaxVoxels) {
+  const long double voxels = static_cast<long double>(dims[0]) * static_cast<long double>(dims[1]) *
+                             static_cast<long double>(dims[2]);  // rounded beyond 2^64, exact near the 2^52 limit
+  if (voxels > static_cast<long double>(kMaxVoxels)) {
     return invalid_argument("volume has more than 2^52 voxels");
   }
   return Status::ok();

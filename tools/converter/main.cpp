@@ -1,0 +1,194 @@
+// brick-convert: any supported volume → a verified multiresolution .brick file.
+#include <malloc.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "brickfmt/builder.hpp"
+#include "brickfmt/version.hpp"
+#include "cli_common.hpp"
+#include "volume_input.hpp"
+
+namespace {
+
+using namespace brickcli;
+
+struct Args {
+  std::string input, output, format;
+  std::string dims, type, endian, spacing;
+  std::uint32_t components = 0;
+  std::uint64_t offset = 0;
+  bool offset_set = false;
+  std::string brick = "64", codec = "lz4", layout = "hilbert", filter = "mean", shuffle = "auto";
+  std::uint32_t ghost = 1;
+  std::uint64_t seed = 0;
+  std::string memory;
+  unsigned threads = 0;
+  bool quiet = false, json = false, fsync = false;
+};
+
+int fail(const brickfmt::Status& s) {
+  std::fprintf(stderr, "brick-convert: error: %s\n", s.message().c_str());
+  return exit_code_for(s);
+}
+
+int usage_error(const std::string& m) { return fail(brickfmt::invalid_argument(m)); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Fixed mmap threshold: large buffers go straight back to the OS when freed,
+  // so resident memory follows the budget instead of the allocator's history.
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+  Args a;
+  CLI::App app{
+      "brick-convert: convert a volume (raw, NRRD, MetaImage, NIfTI, synthetic) into a bricked,\n"
+      "compressed multiresolution .brick file, in one pass over the input with bounded memory."};
+  app.footer(std::string("\nDefaults were chosen by measurement on CT-like 16-bit data (bench/): lz4 with auto byte-shuffle\n"
+                         "compresses at ~1.5 GB/s and decodes at ~6 GB/s per core (zstd:1: 2.3x smaller than raw vs 1.8x,\n"
+                         "at ~0.6 GB/s); 64^3 bricks with 1 ghost voxel keep ghost overhead at 10% and suit ray-guided\n"
+                         "rendering (dissertation sec. 3.4).\n\n"
+                         "Examples:\n"
+                         "  brick-convert ct.nrrd -o ct.brick\n"
+                         "  brick-convert scan.raw --dims 512,512,300 --type u16 --spacing 0.7,0.7,1.25 -o scan.brick\n"
+                         "  brick-convert synth:mandelbulb:1024x1024x1024:u16 -o bulb.brick --codec zstd:1 --memory 512MiB\n\n") +
+             kExitCodeHelp);
+  app.add_option("input", a.input, "input file, or synth:NAME:XxYxZ[:TYPE] (mandelbulb, sphere, ramp, noise, ct)")->required();
+  app.add_option("-o,--output", a.output, "output .brick file (written atomically)")->required();
+  app.add_option("--format", a.format, "input format: raw, nrrd, metaimage, nifti, synthetic (default: detected)");
+  auto* raw = app.add_option_group("raw input", "for headerless input (and overriding headers)");
+  raw->add_option("--dims", a.dims, "X,Y,Z voxels");
+  raw->add_option("--type", a.type, "u8 i8 u16 i16 u32 i32 u64 i64 f32 f64 (or uint16, float32, ...)");
+  raw->add_option("--components", a.components, "components per voxel, 1..4 (default 1)");
+  raw->add_option("--endian", a.endian, "little|big (default little)");
+  raw->add_option("--offset", a.offset, "header bytes to skip (default 0)")->each([&](const std::string&) { a.offset_set = true; });
+  raw->add_option("--spacing", a.spacing, "X,Y,Z voxel spacing (default 1,1,1, or the header's)");
+  app.add_option("--brick", a.brick, "inner brick size: N or X,Y,Z (default 64)");
+  app.add_option("--ghost", a.ghost, "ghost voxels on each side, 0..4 (default 1)");
+  app.add_option("--codec", a.codec, "none | lz4 | lz4hc[:1-12] | zstd[:1-22] | bzip2[:1-9] (default lz4)");
+  app.add_option("--shuffle", a.shuffle, "byte shuffle before the codec: auto|on|off (default auto: per brick, when it helps)");
+  app.add_option("--layout", a.layout, "brick order on disk: scanline|morton|hilbert|random (default hilbert)");
+  app.add_option("--seed", a.seed, "seed for --layout random (default 0)");
+  app.add_option("--filter", a.filter, "downsampling: mean|median|min|max|mode|nearest (default mean, exact)");
+  app.add_option("--memory", a.memory, "memory budget, e.g. 512MiB, 2GiB (default: min(2 GiB, RAM/4))");
+  app.add_option("--threads", a.threads, "worker threads (default: all cores)");
+  app.add_flag("--fsync", a.fsync, "fsync the file before renaming it into place");
+  app.add_flag("-q,--quiet", a.quiet, "no progress or summary");
+  app.add_flag("--json", a.json, "print the result as one JSON object on stdout");
+  app.set_version_flag("--version", version_string());
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : kExitUsage;
+  }
+
+  brickconv::ImportOptions io;
+  if (!a.dims.empty()) {
+    io.dims = parse_vec3u(a.dims, false);
+    if (!io.dims) return usage_error("--dims must be X,Y,Z, got '" + a.dims + "'");
+  }
+  if (!a.type.empty()) {
+    io.type = brickfmt::parse_voxel_type(a.type);
+    if (!io.type) return usage_error("unknown --type '" + a.type + "'");
+  }
+  if (a.components != 0) io.components = a.components;
+  if (!a.endian.empty()) {
+    if (a.endian != "little" && a.endian != "big") return usage_error("--endian must be little or big");
+    io.big_endian = a.endian == "big";
+  }
+  if (a.offset_set) io.offset = a.offset;
+  if (!a.spacing.empty()) {
+    io.spacing = parse_vec3d(a.spacing, true);
+    if (!io.spacing) return usage_error("--spacing must be X,Y,Z, got '" + a.spacing + "'");
+  }
+
+  brickfmt::BuildOptions opt;
+  auto brick = parse_vec3u(a.brick, true);
+  if (!brick) return usage_error("--brick must be N or X,Y,Z, got '" + a.brick + "'");
+  opt.brick_inner = *brick;
+  opt.ghost = a.ghost;
+  auto codec = brickfmt::parse_codec_spec(a.codec);
+  if (!codec) return fail(codec.status());
+  opt.codec = *codec;
+  if (a.shuffle == "auto") opt.shuffle = brickfmt::ShuffleMode::kAuto;
+  else if (a.shuffle == "on") opt.shuffle = brickfmt::ShuffleMode::kOn;
+  else if (a.shuffle == "off") opt.shuffle = brickfmt::ShuffleMode::kOff;
+  else return usage_error("--shuffle must be auto, on or off");
+  auto layout = brickfmt::parse_layout(a.layout);
+  if (!layout) return usage_error("--layout must be scanline, morton, hilbert or random");
+  opt.layout = *layout;
+  opt.layout_seed = a.seed;
+  auto filter = brickfmt::parse_filter(a.filter);
+  if (!filter) return usage_error("--filter must be mean, median, min, max, mode or nearest");
+  opt.filter = *filter;
+  if (!a.memory.empty()) {
+    auto m = parse_size(a.memory);
+    if (!m || *m == 0) return usage_error("--memory must be a size like 512MiB or 2GiB, got '" + a.memory + "'");
+    opt.memory_budget = *m;
+  }
+  opt.threads = a.threads;
+  opt.fsync = a.fsync;
+
+  auto input = brickconv::open_volume(a.input, a.format, io);
+  if (!input) return fail(input.status());
+  brickconv::VolumeInput& src = **input;
+  const brickfmt::VolumeDesc& desc = src.describe();
+
+  std::string cmdline;
+  for (int i = 1; i < argc; ++i) cmdline += std::string(i > 1 ? " " : "") + argv[i];
+  opt.extra_metadata = {{"converter", std::string("brick-convert ") + brickfmt::library_version()},
+                        {"converter_arguments", cmdline},
+                        {"converter_settings", "brick=" + a.brick + " ghost=" + std::to_string(a.ghost) + " codec=" +
+                                                   brickfmt::to_string(opt.codec) + " shuffle=" + a.shuffle +
+                                                   " layout=" + a.layout + " filter=" + a.filter}};
+
+  install_interrupt_handler();
+  ProgressLine progress(!a.quiet && !a.json);
+  opt.progress = [&](const brickfmt::BuildProgress& p) {
+    if (interrupted()) return false;
+    const double f = p.slices_total ? static_cast<double>(p.slices_done) / static_cast<double>(p.slices_total) : 1.0;
+    progress.update(f, p.input_bytes_done, p.assembling ? "writing file" : "slice " + std::to_string(p.slices_done) + "/" + std::to_string(p.slices_total));
+    return true;
+  };
+  const std::uint64_t budget = opt.memory_budget ? opt.memory_budget : brickfmt::default_memory_budget();
+  if (!a.quiet && !a.json) {
+    std::fprintf(stderr, "%s: %llux%llux%llu %s x%u (%s), %s; memory budget %s (working buffers %s)\n",
+                 a.input.c_str(), (unsigned long long)desc.dims[0], (unsigned long long)desc.dims[1],
+                 (unsigned long long)desc.dims[2], brickfmt::voxel_type_name(desc.type), desc.components,
+                 std::string(src.format_name()).c_str(),
+                 format_bytes(brickfmt::product(desc.dims) * desc.voxel_bytes()).c_str(), format_bytes(budget).c_str(),
+                 format_bytes(brickfmt::estimate_build_memory(desc, opt)).c_str());
+  }
+  auto report = brickfmt::build_file(src, opt, a.output);
+  progress.finish();
+  if (!report) return fail(report.status());
+  const auto& r = *report;
+  if (a.json) {
+    nlohmann::json j;
+    j["output"] = a.output;
+    j["input_bytes"] = r.input_bytes;
+    j["file_bytes"] = r.file_bytes;
+    j["payload_bytes"] = r.payload_bytes;
+    j["compression_ratio"] = r.file_bytes ? double(r.input_bytes) / double(r.file_bytes) : 0.0;
+    j["levels"] = r.description.levels.size();
+    j["bricks"] = r.bricks;
+    j["constant_bricks"] = r.constant_bricks;
+    j["seconds"] = r.seconds;
+    j["input_mb_per_s"] = r.seconds > 0 ? double(r.input_bytes) / 1e6 / r.seconds : 0.0;
+    j["working_bytes"] = r.working_bytes;
+    j["staged_in_memory_bytes"] = r.staged_in_memory;
+    j["spilled_bytes"] = r.spilled_bytes;
+    std::cout << j.dump(2) << "\n";
+  } else if (!a.quiet) {
+    std::fprintf(stderr, "wrote %s: %s (ratio %.2f), %zu levels, %llu bricks (%llu constant), %.2f s, %.0f MB/s; staged %s in memory, %s spilled\n",
+                 a.output.c_str(), format_bytes(r.file_bytes).c_str(),
+                 r.file_bytes ? double(r.input_bytes) / double(r.file_bytes) : 0.0, r.description.levels.size(),
+                 (unsigned long long)r.bricks, (unsigned long long)r.constant_bricks, r.seconds,
+                 r.seconds > 0 ? double(r.input_bytes) / 1e6 / r.seconds : 0.0, format_bytes(r.staged_in_memory).c_str(),
+                 format_bytes(r.spilled_bytes).c_str());
+  }
+  return kExitOk;
+}

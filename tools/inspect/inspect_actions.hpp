@@ -1,0 +1,27 @@
+// brick-inspect's actions, one file each: describe (text/JSON), list bricks,
+// verify, extract. Each returns a Status; main maps it to an exit code.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "brickfmt/reader.hpp"
+
+namespace brickinspect {
+
+nlohmann::json describe_json(const brickfmt::Reader& r);
+void print_summary(const brickfmt::Reader& r, const std::string& path);
+nlohmann::json bricks_json(const brickfmt::Reader& r);
+nlohmann::json scalar_json(brickfmt::VoxelType t, const brickfmt::ScalarBits& s);
+
+struct VerifyResult {
+  std::uint64_t bricks = 0, checked_bytes = 0;
+  std::vector<std::string> problems;  // one line each: level, brick, what
+};
+VerifyResult verify_file(const brickfmt::Reader& r, unsigned threads, bool quiet);
+
+brickfmt::Status extract_level(const brickfmt::Reader& r, std::size_t level, const std::string& out);
+brickfmt::Status extract_brick(const brickfmt::Reader& r, std::size_t level, const brickfmt::Vec3u& pos,
+                               const std::string& out);
+
+}  // namespace brickinspect

@@ -1,0 +1,112 @@
+// brick-inspect: describe, list, verify and extract from a .brick file.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "cli_common.hpp"
+#include "inspect_actions.hpp"
+
+using namespace brickcli;
+
+int main(int argc, char** argv) {
+  CLI::App app{"brick-inspect: describe, verify and extract from a .brick file."};
+  app.footer(std::string("\nExamples:\n"
+                         "  brick-inspect ct.brick                      human summary\n"
+                         "  brick-inspect ct.brick --json               the same as JSON\n"
+                         "  brick-inspect ct.brick --bricks --json      every brick record\n"
+                         "  brick-inspect ct.brick --verify             check every checksum and decode every brick\n"
+                         "  brick-inspect ct.brick --extract-level 2 -o level2.raw\n"
+                         "  brick-inspect ct.brick --extract-brick 0,1,2,3 -o brick.raw   (with its ghost shell)\n\n"
+                         "Extracted voxels are raw little-endian, x fastest, components interleaved.\n") +
+             kExitCodeHelp);
+  std::string path, output, extract_brick;
+  int extract_level = -1;
+  bool json = false, bricks = false, verify = false, quiet = false;
+  unsigned threads = 0;
+  app.add_option("file", path, ".brick file")->required();
+  app.add_flag("--json", json, "machine-readable output (one JSON object)");
+  app.add_flag("--bricks", bricks, "list every brick record (with --json: as JSON)");
+  app.add_flag("--verify", verify, "check the index and every brick's checksum, decode every brick");
+  app.add_option("--extract-level", extract_level, "write level L as raw voxels (no ghosts) to -o");
+  app.add_option("--extract-brick", extract_brick, "L,X,Y,Z: write one brick with its ghost shell to -o");
+  app.add_option("-o,--output", output, "output file for --extract-*");
+  app.add_option("--threads", threads, "threads for --verify (default: all cores)");
+  app.add_flag("-q,--quiet", quiet, "no progress");
+  app.set_version_flag("--version", version_string());
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : kExitUsage;
+  }
+  auto fail = [](const brickfmt::Status& s) {
+    std::fprintf(stderr, "brick-inspect: error: %s\n", s.message().c_str());
+    return exit_code_for(s);
+  };
+  if ((extract_level >= 0 || !extract_brick.empty()) && output.empty()) {
+    return fail(brickfmt::invalid_argument("--extract-level and --extract-brick need -o OUT.raw"));
+  }
+  auto reader = brickfmt::Reader::open(path);
+  if (!reader) return fail(reader.status());
+  const brickfmt::Reader& r = *reader;
+
+  if (extract_level >= 0) {
+    if (auto s = brickinspect::extract_level(r, static_cast<std::size_t>(extract_level), output); !s) return fail(s);
+    if (!quiet && !json) std::fprintf(stderr, "wrote level %d to %s\n", extract_level, output.c_str());
+    return kExitOk;
+  }
+  if (!extract_brick.empty()) {
+    std::uint64_t v[4];
+    int n = 0;
+    std::string s = extract_brick + ",";
+    for (std::size_t start = 0, comma; n < 4 && (comma = s.find(',', start)) != std::string::npos; start = comma + 1) {
+      const std::string part = s.substr(start, comma - start);
+      if (part.empty() || part.find_first_not_of("0123456789") != std::string::npos) break;
+      v[n++] = std::stoull(part);
+    }
+    if (n != 4 || std::count(s.begin(), s.end(), ',') != 4) {
+      return fail(brickfmt::invalid_argument("--extract-brick wants L,X,Y,Z, got '" + extract_brick + "'"));
+    }
+    if (auto st = brickinspect::extract_brick(r, v[0], {v[1], v[2], v[3]}, output); !st) return fail(st);
+    if (!quiet && !json) std::fprintf(stderr, "wrote level %llu brick (%llu,%llu,%llu) with ghosts to %s\n",
+                                      (unsigned long long)v[0], (unsigned long long)v[1], (unsigned long long)v[2],
+                                      (unsigned long long)v[3], output.c_str());
+    return kExitOk;
+  }
+  if (verify) {
+    const auto res = brickinspect::verify_file(r, threads, quiet || json);
+    if (json) {
+      nlohmann::json j{{"file", path}, {"ok", res.problems.empty()}, {"bricks", res.bricks},
+                       {"checked_stored_bytes", res.checked_bytes}, {"problems", res.problems}};
+      std::cout << j.dump(2) << "\n";
+    } else {
+      for (const auto& p : res.problems) std::fprintf(stderr, "brick-inspect: %s\n", p.c_str());
+      std::printf("%s: %s: index ok, %llu bricks, %llu stored bytes checked, %zu problem(s)\n", path.c_str(),
+                  res.problems.empty() ? "OK" : "DAMAGED", (unsigned long long)res.bricks,
+                  (unsigned long long)res.checked_bytes, res.problems.size());
+    }
+    return res.problems.empty() ? kExitOk : kExitCorrupt;
+  }
+  if (bricks) {
+    const auto b = brickinspect::bricks_json(r);
+    if (json) {
+      std::cout << b.dump(1) << "\n";
+    } else {
+      std::printf("%-5s %-6s %-6s %-6s %-14s %-12s %-6s %-8s %-s\n", "level", "x", "y", "z", "offset", "stored", "codec", "const", "min..max");
+      for (const auto& e : b) {
+        std::printf("%-5d %-6llu %-6llu %-6llu %-14llu %-12llu %-6s %-8s %s..%s\n", e["level"].get<int>(),
+                    (unsigned long long)e["x"].get<std::uint64_t>(), (unsigned long long)e["y"].get<std::uint64_t>(),
+                    (unsigned long long)e["z"].get<std::uint64_t>(), (unsigned long long)e["offset"].get<std::uint64_t>(),
+                    (unsigned long long)e["stored_bytes"].get<std::uint64_t>(), e["codec"].get<std::string>().c_str(),
+                    e["constant"].get<bool>() ? "yes" : "no", e["min"].dump().c_str(), e["max"].dump().c_str());
+      }
+    }
+    return kExitOk;
+  }
+  if (json) {
+    std::cout << brickinspect::describe_json(r).dump(2) << "\n";
+  } else {
+    brickinspect::print_summary(r, path);
+  }
+  return kExitOk;
+}
