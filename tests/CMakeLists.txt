@@ -7,3 +7,12 @@ target_link_libraries(brickfmt_tests PRIVATE brickfmt brick_importers brickfmt_l
 target_include_directories(brickfmt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${PROJECT_SOURCE_DIR}/tools/converter ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(brickfmt_tests PRIVATE ${BRICKFMT_WARNINGS})
 gtest_discover_tests(brickfmt_tests DISCOVERY_TIMEOUT 60)
+
+# The installed package works for a separate project (find_package + link).
+# (Not in sanitizer builds: the consumer is built without the sanitizer runtime.)
+if(NOT BRICKFMT_SANITIZE)
+  add_test(NAME install_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.sh ${CMAKE_BINARY_DIR})
+endif()
+# The tools as a user runs them: conversions, errors, exit codes, no partial files.
+add_test(NAME cli_tools COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
+         $<TARGET_FILE:brick-convert> $<TARGET_FILE:brick-inspect>)

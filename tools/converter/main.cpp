@@ -164,7 +164,13 @@ int main(int argc, char** argv) {
   }
   auto report = brickfmt::build_file(src, opt, a.output);
   progress.finish();
-  if (!report) return fail(report.status());
+  if (!report) {
+    if (report.status().code() == brickfmt::ErrorCode::kCancelled && interrupted()) {
+      std::fprintf(stderr, "brick-convert: interrupted; %s was not written\n", a.output.c_str());
+      return kExitCancelled;
+    }
+    return fail(report.status());
+  }
   const auto& r = *report;
   if (a.json) {
     nlohmann::json j;

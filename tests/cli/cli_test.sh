@@ -1,0 +1,134 @@
+#!/usr/bin/env bash
+# The tools as a new user runs them. Usage: cli_test.sh BRICK_CONVERT BRICK_INSPECT
+set -uo pipefail
+convert="$1"
+inspect="$2"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+check() {  # check NAME EXPECTED_RC COMMAND... ; output in $work/last.out
+  local name="$1" want="$2"
+  shift 2
+  "$@" >"$work/last.out" 2>&1
+  local rc=$?
+  if [ "$rc" -ne "$want" ]; then
+    echo "FAIL: $name: exit $rc, expected $want"
+    sed 's/^/    /' "$work/last.out" | head -20
+    failures=$((failures + 1))
+  else
+    passes=$((passes + 1))
+  fi
+}
+expect_output() {  # expect_output NAME PATTERN
+  if ! grep -q -- "$2" "$work/last.out"; then
+    echo "FAIL: $1: output lacks '$2'"
+    sed 's/^/    /' "$work/last.out" | head -20
+    failures=$((failures + 1))
+  else
+    passes=$((passes + 1))
+  fi
+}
+no_leftovers() {  # no_leftovers NAME DIR : no hidden temporaries left behind
+  if ls -A "$2" | grep -q '^\..*\.tmp-'; then
+    echo "FAIL: $1: temporary files left in $2: $(ls -A "$2")"
+    failures=$((failures + 1))
+  else
+    passes=$((passes + 1))
+  fi
+}
+
+for tool in "$convert" "$inspect"; do
+  check "$(basename "$tool") --help" 0 "$tool" --help
+  expect_output "--help lists exit codes" "Exit codes"
+  check "$(basename "$tool") --version" 0 "$tool" --version
+  expect_output "--version" "brickfmt"
+done
+check "no arguments is a usage error" 2 "$convert"
+
+# A raw file made by the tools themselves (ramp: exactly defined values).
+check "synthetic ramp" 0 "$convert" synth:ramp:37x29x23:u16 -o "$work/ramp.brick" --brick 16 -q
+check "extract level 0" 0 "$inspect" "$work/ramp.brick" --extract-level 0 -o "$work/ramp.raw"
+test "$(stat -c %s "$work/ramp.raw")" -eq $((37 * 29 * 23 * 2)) || { echo "FAIL: raw size"; failures=$((failures + 1)); }
+
+# raw → brick → raw is byte-identical, for several codecs and layouts.
+for codec in none lz4 zstd:3 bzip2:1 lz4hc:9; do
+  for layout in scanline morton hilbert random; do
+    check "raw $codec $layout" 0 "$convert" "$work/ramp.raw" --dims 37,29,23 --type u16 --codec "$codec" --layout "$layout" --brick 8,16,5 --ghost 2 -q -o "$work/r.brick"
+    check "verify $codec $layout" 0 "$inspect" "$work/r.brick" --verify -q
+    check "extract $codec $layout" 0 "$inspect" "$work/r.brick" --extract-level 0 -o "$work/back.raw" -q
+    cmp -s "$work/ramp.raw" "$work/back.raw" || { echo "FAIL: round trip $codec $layout differs"; failures=$((failures + 1)); }
+  done
+done
+
+# Big-endian raw with a header offset: the same voxels.
+{ printf 'HEADER--'; dd if="$work/ramp.raw" conv=swab status=none; } >"$work/be.raw"
+check "big-endian raw with offset" 0 "$convert" "$work/be.raw" --dims 37,29,23 --type u16 --endian big --offset 8 -q -o "$work/be.brick"
+check "extract big-endian" 0 "$inspect" "$work/be.brick" --extract-level 0 -o "$work/be-back.raw" -q
+cmp -s "$work/ramp.raw" "$work/be-back.raw" || { echo "FAIL: big-endian round trip differs"; failures=$((failures + 1)); }
+
+# JSON output.
+check "inspect --json" 0 "$inspect" "$work/ramp.brick" --json
+for key in format_version dims voxel_type components spacing origin brick_inner ghost codec layout filter stored_bytes levels factors brick_grid; do
+  expect_output "json has $key" "\"$key\""
+done
+expect_output "json voxel_type" '"uint16"'
+check "inspect --bricks --json" 0 "$inspect" "$work/ramp.brick" --bricks --json
+for key in level x y z offset stored_bytes codec constant min max; do expect_output "bricks json has $key" "\"$key\""; done
+check "extract brick with ghosts" 0 "$inspect" "$work/ramp.brick" --extract-brick 0,1,1,1 -o "$work/b.raw"
+test "$(stat -c %s "$work/b.raw")" -eq $((18 * 15 * 9 * 2)) || { echo "FAIL: brick size $(stat -c %s "$work/b.raw")"; failures=$((failures + 1)); }
+check "extract brick outside the grid" 2 "$inspect" "$work/ramp.brick" --extract-brick 0,9,9,9 -o "$work/b2.raw"
+expect_output "outside grid message" "outside"
+
+# Bad input: truncated raw, wrong dims, bad options.
+head -c 1000 "$work/ramp.raw" >"$work/short.raw"
+check "truncated raw" 4 "$convert" "$work/short.raw" --dims 37,29,23 --type u16 -o "$work/short.brick"
+expect_output "truncated raw names sizes" "1000"
+test ! -e "$work/short.brick" || { echo "FAIL: output left after error"; failures=$((failures + 1)); }
+check "wrong dims" 4 "$convert" "$work/ramp.raw" --dims 64,64,64 --type u16 -o "$work/w.brick"
+check "raw without --type" 2 "$convert" "$work/ramp.raw" --dims 37,29,23 -o "$work/w.brick"
+check "bad codec" 2 "$convert" "$work/ramp.raw" --dims 37,29,23 --type u16 --codec zstd:99 -o "$work/w.brick"
+check "bad memory" 2 "$convert" "$work/ramp.raw" --dims 37,29,23 --type u16 --memory lots -o "$work/w.brick"
+check "memory too small" 6 "$convert" synth:ramp:512x512x64:u16 --memory 1MiB -o "$work/w.brick"
+expect_output "memory message" "memory"
+check "missing input" 3 "$convert" "$work/nope.nrrd" -o "$work/w.brick"
+check "unwritable output dir" 3 "$convert" "$work/ramp.raw" --dims 37,29,23 --type u16 -o "$work/no/such/dir/x.brick"
+test ! -e "$work/w.brick" || { echo "FAIL: output left after errors"; failures=$((failures + 1)); }
+no_leftovers "after errors" "$work"
+
+# Damaged .brick files: each detected with a clear message and exit 4.
+cp "$work/ramp.brick" "$work/flip.brick"
+size=$(stat -c %s "$work/flip.brick")
+printf '\x5a' | dd of="$work/flip.brick" bs=1 seek=$((size - 100)) conv=notrunc status=none
+check "bit flip in a brick" 4 "$inspect" "$work/flip.brick" --verify -q
+expect_output "names the brick" "level [0-9]* brick"
+cp "$work/ramp.brick" "$work/idx.brick"
+printf '\x5a' | dd of="$work/idx.brick" bs=1 seek=200 conv=notrunc status=none
+check "bit flip in the index" 4 "$inspect" "$work/idx.brick"
+expect_output "index checksum" "index checksum"
+cp "$work/ramp.brick" "$work/sb.brick"
+printf '\x5a' | dd of="$work/sb.brick" bs=1 seek=20 conv=notrunc status=none
+check "bit flip in the superblock" 4 "$inspect" "$work/sb.brick"
+expect_output "superblock" "superblock"
+head -c $((size - 10)) "$work/ramp.brick" >"$work/trunc.brick"
+check "truncated brick file" 4 "$inspect" "$work/trunc.brick"
+expect_output "truncated" "truncated"
+head -c 30 "$work/ramp.brick" >"$work/tiny.brick"
+check "tiny file" 4 "$inspect" "$work/tiny.brick"
+check "not a brick file" 4 "$inspect" "$work/ramp.raw"
+expect_output "magic" "BRICKFMT"
+
+# Interrupted conversion: exit 130, nothing under the target name, no temporaries.
+"$convert" synth:mandelbulb:384x384x384:u16 -o "$work/int.brick" -q --threads 1 2>"$work/int.err" &
+pid=$!
+sleep 1
+kill -INT "$pid"
+wait "$pid"
+rc=$?
+if [ "$rc" -ne 130 ]; then echo "FAIL: interrupted convert exit $rc, expected 130"; failures=$((failures + 1)); else passes=$((passes + 1)); fi
+test ! -e "$work/int.brick" || { echo "FAIL: partial file after interrupt"; failures=$((failures + 1)); }
+grep -q "interrupted" "$work/int.err" || { echo "FAIL: interrupt message: $(cat "$work/int.err")"; failures=$((failures + 1)); }
+no_leftovers "after interrupt" "$work"
+
+echo "cli: $passes passed, $failures failed"
+[ "$failures" -eq 0 ]
