@@ -20,6 +20,15 @@ struct VerifyResult {
 };
 VerifyResult verify_file(const brickfmt::Reader& r, unsigned threads, bool quiet);
 
+struct CheckLevelsResult {
+  std::uint64_t voxels_checked = 0;
+  std::uint64_t inexact_float_voxels = 0;  // float means one ulp from the long-double reference
+  bool not_applicable = false;
+  std::vector<std::string> problems;
+};
+// Recomputes every coarse level from level 0 (mean, min, max, nearest) and compares.
+CheckLevelsResult check_levels(const brickfmt::Reader& r);
+
 brickfmt::Status extract_level(const brickfmt::Reader& r, std::size_t level, const std::string& out);
 brickfmt::Status extract_brick(const brickfmt::Reader& r, std::size_t level, const brickfmt::Vec3u& pos,
                                const std::string& out);

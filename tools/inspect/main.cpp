@@ -15,18 +15,20 @@ int main(int argc, char** argv) {
                          "  brick-inspect ct.brick --json               the same as JSON\n"
                          "  brick-inspect ct.brick --bricks --json      every brick record\n"
                          "  brick-inspect ct.brick --verify             check every checksum and decode every brick\n"
+                         "  brick-inspect ct.brick --check-levels       coarse levels equal the exact mean of level 0\n"
                          "  brick-inspect ct.brick --extract-level 2 -o level2.raw\n"
                          "  brick-inspect ct.brick --extract-brick 0,1,2,3 -o brick.raw   (with its ghost shell)\n\n"
                          "Extracted voxels are raw little-endian, x fastest, components interleaved.\n") +
              kExitCodeHelp);
   std::string path, output, extract_brick;
   int extract_level = -1;
-  bool json = false, bricks = false, verify = false, quiet = false;
+  bool json = false, bricks = false, verify = false, quiet = false, check = false;
   unsigned threads = 0;
   app.add_option("file", path, ".brick file")->required();
   app.add_flag("--json", json, "machine-readable output (one JSON object)");
   app.add_flag("--bricks", bricks, "list every brick record (with --json: as JSON)");
   app.add_flag("--verify", verify, "check the index and every brick's checksum, decode every brick");
+  app.add_flag("--check-levels", check, "recompute every coarse level from level 0 by the filter's definition and compare");
   app.add_option("--extract-level", extract_level, "write level L as raw voxels (no ghosts) to -o");
   app.add_option("--extract-brick", extract_brick, "L,X,Y,Z: write one brick with its ghost shell to -o");
   app.add_option("-o,--output", output, "output file for --extract-*");
@@ -86,6 +88,26 @@ int main(int argc, char** argv) {
                   (unsigned long long)res.checked_bytes, res.problems.size());
     }
     return res.problems.empty() ? kExitOk : kExitCorrupt;
+  }
+  if (check) {
+    const auto res = brickinspect::check_levels(r);
+    if (json) {
+      nlohmann::json j{{"file", path}, {"ok", res.problems.empty()}, {"filter", brickfmt::filter_name(r.description().filter)},
+                       {"voxels_checked", res.voxels_checked}, {"inexact_float_voxels", res.inexact_float_voxels},
+                       {"problems", res.problems}};
+      std::cout << j.dump(2) << "\n";
+    } else {
+      for (const auto& p : res.problems) std::fprintf(stderr, "brick-inspect: %s\n", p.c_str());
+      if (!res.not_applicable) {
+        std::printf("%s: %s: %llu coarse voxels recomputed from level 0 by the %s definition; %llu differ%s\n", path.c_str(),
+                    res.problems.empty() ? "OK" : "MISMATCH", (unsigned long long)res.voxels_checked,
+                    brickfmt::filter_name(r.description().filter),
+                    (unsigned long long)(res.problems.empty() ? 0 : res.problems.size()),
+                    res.inexact_float_voxels ? (" (" + std::to_string(res.inexact_float_voxels) + " float voxels one ulp off the long-double reference)").c_str() : "");
+      }
+    }
+    if (res.not_applicable) return kExitOk;
+    return res.problems.empty() ? kExitOk : kExitFailure;
   }
   if (bricks) {
     const auto b = brickinspect::bricks_json(r);

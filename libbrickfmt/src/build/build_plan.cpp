@@ -1,0 +1,100 @@
+#include "build/build_plan.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <thread>
+
+#include "build/wide_sum.hpp"
+#include "format/scalar_traits.hpp"
+
+namespace brickfmt {
+
+std::uint64_t default_memory_budget() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page = ::sysconf(_SC_PAGESIZE);
+  const std::uint64_t physical = pages > 0 && page > 0 ? std::uint64_t(pages) * std::uint64_t(page) : (8ull << 30);
+  return std::min<std::uint64_t>(2ull << 30, physical / 4);
+}
+
+namespace detail {
+namespace {
+
+std::size_t wide_size(VoxelType t) {
+  return dispatch_voxel_type(t, [](auto v) { return sizeof(Wide<decltype(v)>); });
+}
+
+// Allowance for what is not counted buffer by buffer: the output write buffer,
+// the stager's chunk granularity, TBB, the allocator, code and the index.
+constexpr std::uint64_t kSlack = 24ull << 20;
+
+}  // namespace
+
+std::uint64_t ring_capacity(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost) {
+  return std::min<std::uint64_t>(std::max<std::uint64_t>(brick_inner[2] + 2 * ghost, 2), level_dims[2]);
+}
+
+Result<BuildPlan> resolve_build_plan(const VolumeDesc& volume, const BuildOptions& o) {
+  BRICKFMT_RETURN_IF_ERROR(validate_volume_geometry(volume.dims, volume.spacing, volume.origin));
+  BRICKFMT_RETURN_IF_ERROR(validate_brick_shape(o.brick_inner, o.ghost));
+  if (volume.components < 1 || volume.components > 4) {
+    return invalid_argument("components must be 1..4, got " + std::to_string(volume.components));
+  }
+  BuildPlan plan;
+  FileDescription& d = plan.desc;
+  d.volume = volume;
+  for (const auto& [k, v] : o.extra_metadata) set_metadata(d.volume.metadata, k, v);
+  d.brick_inner = o.brick_inner;
+  d.ghost = o.ghost;
+  d.layout = o.layout;
+  d.layout_seed = o.layout_seed;
+  d.filter = o.filter;
+  d.codec = o.codec;
+  if (d.codec.level == 0) d.codec.level = default_codec_level(d.codec.id);
+  d.levels = plan_levels(volume.dims, volume.spacing, volume.origin, o.brick_inner);
+
+  plan.encode.type = volume.type;
+  plan.encode.components = volume.components;
+  plan.encode.ghost = o.ghost;
+  plan.encode.brick_inner = o.brick_inner;
+  plan.encode.codec = d.codec;
+  plan.encode.shuffle = o.shuffle;
+
+  for (const LevelGeometry& lv : d.levels) {
+    plan.level_first_record.push_back(plan.record_count);
+    plan.record_count += product(lv.brick_grid);
+  }
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  plan.threads = o.threads == 0 ? hw : o.threads;
+  plan.memory_budget = o.memory_budget == 0 ? default_memory_budget() : o.memory_budget;
+  plan.working_bytes = estimate_build_memory(volume, o);
+  return plan;
+}
+
+}  // namespace detail
+
+std::uint64_t estimate_build_memory(const VolumeDesc& volume, const BuildOptions& o) {
+  using namespace detail;
+  const std::uint64_t vb = volume.voxel_bytes();
+  const std::uint64_t bins = histogram_bin_count(volume.type);
+  const auto levels = plan_levels(volume.dims, volume.spacing, volume.origin, o.brick_inner);
+  std::uint64_t bytes = 0, records = 0;
+  for (std::size_t k = 0; k < levels.size(); ++k) {
+    const LevelGeometry& lv = levels[k];
+    bytes += ring_capacity(lv.dims, o.brick_inner, o.ghost) * lv.dims[0] * lv.dims[1] * vb;
+    if (k + 1 < levels.size() && o.filter == DownsampleFilter::kMean) {
+      bytes += levels[k + 1].dims[0] * levels[k + 1].dims[1] * volume.components * wide_size(volume.type);
+    }
+    bytes += bins * volume.components * 8;  // the level's histogram
+    records += product(lv.brick_grid);
+  }
+  const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
+  const std::uint64_t brick = (o.brick_inner[0] + 2 * o.ghost) * (o.brick_inner[1] + 2 * o.ghost) *
+                              (o.brick_inner[2] + 2 * o.ghost) * vb;
+  // raw + shuffled + compressed (≈ raw) + sample, and a histogram, per thread
+  bytes += threads * (3 * brick + brick / 64 + 40000 + bins * volume.components * 8);
+  bytes += records * (sizeof(BrickRecord) + 24);  // records and stager slots
+  return bytes + kSlack;
+}
+
+}  // namespace brickfmt

@@ -1,0 +1,74 @@
+#include "brickfmt/builder.hpp"
+
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
+#include <chrono>
+#include <filesystem>
+
+#include "build/brick_stager.hpp"
+#include "build/build_plan.hpp"
+#include "build/cascade.hpp"
+#include "build/file_assembler.hpp"
+#include "io/output_file.hpp"
+
+namespace brickfmt {
+
+namespace {
+std::string mib(std::uint64_t b) { return std::to_string((b + (1 << 20) - 1) >> 20) + " MiB"; }
+}  // namespace
+
+Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, const std::string& output_path) {
+  using namespace detail;
+  const auto t0 = std::chrono::steady_clock::now();
+  BRICKFMT_ASSIGN_OR_RETURN(BuildPlan plan, resolve_build_plan(source.describe(), options));
+  if (plan.working_bytes > plan.memory_budget) {
+    return out_of_memory("the memory budget of " + mib(plan.memory_budget) + " cannot hold the " +
+                         mib(plan.working_bytes) + " of plane windows and buffers this volume needs with " +
+                         std::to_string(plan.desc.brick_inner[2]) + "-voxel bricks along z; raise --memory or use a smaller brick");
+  }
+  // Create the output first, so that an unwritable directory fails before any work.
+  BRICKFMT_ASSIGN_OR_RETURN(OutputFile out, OutputFile::create(output_path));
+  std::string dir = std::filesystem::path(output_path).parent_path().string();
+  if (dir.empty()) dir = ".";
+  BrickStager stager(plan.record_count, plan.memory_budget - plan.working_bytes, dir);
+
+  // An explicit thread count is honoured even above the core count (TBB would
+  // otherwise cap the workers at cores - 1). The control is process-wide while it lives.
+  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, plan.threads);
+  tbb::task_arena arena(static_cast<int>(plan.threads));
+  Result<CascadeResult> cascade = internal_error("not run");
+  arena.execute([&] { cascade = run_cascade(source, plan, stager, options.progress); });
+  if (!cascade) return cascade.status();
+
+  IndexContents index;
+  index.desc = plan.desc;
+  index.records = std::move(cascade->records);
+  index.level_first_record = plan.level_first_record;
+  index.histograms = std::move(cascade->histograms);
+  if (options.progress) {
+    BuildProgress p;
+    p.slices_done = p.slices_total = plan.desc.volume.dims[2];
+    p.assembling = true;
+    if (!options.progress(p)) return cancelled("cancelled while writing the file");
+  }
+  BRICKFMT_ASSIGN_OR_RETURN(std::uint64_t file_bytes, assemble_file(out, index, stager));
+  BRICKFMT_RETURN_IF_ERROR(out.commit(options.fsync));
+
+  BuildReport report;
+  report.description = index.desc;
+  report.input_bytes = product(plan.desc.volume.dims) * plan.desc.volume.voxel_bytes();
+  report.file_bytes = file_bytes;
+  report.bricks = index.records.size();
+  for (const BrickRecord& r : index.records) {
+    report.payload_bytes += r.stored_bytes;
+    report.constant_bricks += r.is_constant();
+  }
+  report.working_bytes = plan.working_bytes;
+  report.staged_in_memory = stager.memory_bytes();
+  report.spilled_bytes = stager.spilled_bytes();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return report;
+}
+
+}  // namespace brickfmt
