@@ -9,6 +9,7 @@ packages=(
   libtbb-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   lz4 zstd time
+  teem-apps python3-nibabel mricron-data   # other software's writers and real MRI data, for the tests
 )
 
 missing=()

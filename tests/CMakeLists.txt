@@ -3,8 +3,10 @@ include(GoogleTest)
 
 file(GLOB BRICKFMT_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(brickfmt_tests ${BRICKFMT_UNIT_TESTS})
-target_link_libraries(brickfmt_tests PRIVATE brickfmt brick_importers brickfmt_layout GTest::gtest GTest::gtest_main TBB::tbb Threads::Threads)
-target_include_directories(brickfmt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${PROJECT_SOURCE_DIR}/tools/converter ${CMAKE_CURRENT_SOURCE_DIR})
+# The spec reader (unit/spec_reader_test.cpp) decodes payloads itself, straight from the codec libraries.
+target_link_libraries(brickfmt_tests PRIVATE brickfmt brick_importers brickfmt_layout GTest::gtest GTest::gtest_main ZLIB::ZLIB TBB::tbb Threads::Threads
+  PkgConfig::LZ4 PkgConfig::ZSTD BZip2::BZip2)
+target_include_directories(brickfmt_tests PRIVATE ${XXHASH_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${PROJECT_SOURCE_DIR}/tools/converter ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(brickfmt_tests PRIVATE ${BRICKFMT_WARNINGS})
 gtest_discover_tests(brickfmt_tests DISCOVERY_TIMEOUT 60)
 

@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
     if (!io.type) return usage_error("unknown --type '" + a.type + "'");
   }
   if (a.components != 0) io.components = a.components;
+  io.threads = a.threads;
   if (!a.endian.empty()) {
     if (a.endian != "little" && a.endian != "big") return usage_error("--endian must be little or big");
     io.big_endian = a.endian == "big";

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <thread>
 
 #include "build/wide_sum.hpp"
@@ -52,6 +53,31 @@ Result<BuildPlan> resolve_build_plan(const VolumeDesc& volume, const BuildOption
   d.codec = o.codec;
   if (d.codec.level == 0) d.codec.level = default_codec_level(d.codec.id);
   d.levels = plan_levels(volume.dims, volume.spacing, volume.origin, o.brick_inner);
+  for (const LevelGeometry& lv : d.levels) {
+    for (int a = 0; a < 3; ++a) {
+      if (!std::isfinite(lv.spacing[a]) || !std::isfinite(lv.origin[a])) {
+        return invalid_argument("spacing " + std::to_string(volume.spacing[a]) + " times the downsampling factor " +
+                                std::to_string(lv.factors[a]) + " is not a finite number");
+      }
+    }
+  }
+  if (voxel_type_size(volume.type) <= 2) {
+    const Vec3u& f = d.levels.back().factors;
+    if (static_cast<long double>(f[0]) * static_cast<long double>(f[1]) * static_cast<long double>(f[2]) >
+        static_cast<long double>(std::uint64_t{1} << 47)) {
+      return invalid_argument("more than 2^47 voxels would fall under one coarse voxel; use a larger brick");
+    }
+  }
+  // Keys unique (last value wins) and within the limits readers enforce (spec: Metadata).
+  Metadata unique;
+  for (auto& [k, v] : d.volume.metadata) set_metadata(unique, k, v);
+  d.volume.metadata = std::move(unique);
+  if (d.volume.metadata.size() > 1000000) return invalid_argument("more than a million metadata entries");
+  for (const auto& [k, v] : d.volume.metadata) {
+    if (k.size() > 64 * 1024 || v.size() > 16 * 1024 * 1024) {
+      return invalid_argument("metadata key '" + k.substr(0, 64) + "' or its value is longer than 64 KiB / 16 MiB");
+    }
+  }
 
   plan.encode.type = volume.type;
   plan.encode.components = volume.components;

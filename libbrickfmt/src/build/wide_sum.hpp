@@ -4,13 +4,20 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <type_traits>
 
 namespace brickfmt::detail {
 
+// The float64 mean relies on x87 extended precision (64-bit significand, 15-bit
+// exponent): on a platform without it the file bytes would differ.
+static_assert(std::numeric_limits<long double>::digits == 64,
+              "brickfmt's exact float64 mean needs an 80-bit x87 long double");
+
 __extension__ typedef __int128 Int128;  // GCC/Clang extension; __extension__ silences -Wpedantic
 
-// 8/16-bit: int64 (footprints below 2^47 voxels cannot overflow it).
+// 8/16-bit: int64 (footprints below 2^47 voxels cannot overflow it; resolve_build_plan
+// rejects the impractical plans — more than 2^47 voxels under one coarse voxel — that could).
 // 32/64-bit integers: __int128 (values < 2^64 × footprints ≤ 2^52 voxels).
 // float32: double. float64: long double (x87 80-bit: 15-bit exponent, so no
 // overflow or underflow for any finite double input).

@@ -122,6 +122,11 @@ Status decompress_lz4(const char* codec, std::span<const std::byte> in, std::spa
 Status decompress_zstd(std::span<const std::byte> in, std::span<std::byte> out) {
   const unsigned long long declared = ZSTD_getFrameContentSize(src_ptr(in), in.size());
   if (declared == ZSTD_CONTENTSIZE_ERROR) return corrupt("zstd: not a valid zstd frame");
+  // Exactly one frame (spec §8): no skippable or concatenated frames after it.
+  const std::size_t frame = ZSTD_findFrameCompressedSize(src_ptr(in), in.size());
+  if (ZSTD_isError(frame) || frame != in.size()) {
+    return corrupt("zstd: the stored bytes are not exactly one zstd frame");
+  }
   if (declared != ZSTD_CONTENTSIZE_UNKNOWN && declared != out.size()) {
     return corrupt("zstd: frame declares " + std::to_string(declared) + " bytes, expected " +
                    std::to_string(out.size()));

@@ -158,6 +158,15 @@ Status OutputFile::commit(bool sync) {
     return io_error(sys_error("cannot rename " + temp_path_ + " onto the target", target_));
   }
   temp_path_.clear();
+  if (sync) {
+    // The rename itself is durable only once the directory is.
+    const int dir = ::open(directory_of(target_).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dir >= 0) {
+      const int rc = ::fsync(dir);
+      ::close(dir);
+      if (rc != 0) return io_error(sys_error("fsync of the directory failed", target_));
+    }
+  }
   return Status::ok();
 }
 

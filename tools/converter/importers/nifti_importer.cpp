@@ -1,0 +1,329 @@
+// NIfTI-1 (348-byte header) and NIfTI-2 (540-byte header), either byte order
+// (told by sizeof_hdr), as .nii, .nii.gz (inflated forwards, never loaded
+// whole) or .hdr + .img pairs. dim[5] vector components are stored as the
+// slowest axis; read_slab interleaves them. Geometry: origin and "direction"
+// come from the sform when sform_code > 0, else the qform when qform_code > 0
+// (nibabel's choice), in NIfTI's RAS+ world space.
+#include <array>
+#include <cmath>
+#include <cstring>
+
+#include "data_source.hpp"
+#include "importer_common.hpp"
+#include "importers.hpp"
+
+namespace brickconv {
+namespace {
+
+using brickfmt::Status;
+using brickfmt::VoxelType;
+using namespace detail;
+
+class NiftiInput final : public VolumeInput {
+ public:
+  NiftiInput(brickfmt::VolumeDesc desc, std::vector<ChunkedData> planes, bool swap)
+      : desc_(std::move(desc)), planes_(std::move(planes)), swap_(swap) {}
+  std::string_view format_name() const override { return "nifti"; }
+  const brickfmt::VolumeDesc& describe() const override { return desc_; }
+
+  Status read_slab(std::uint64_t z0, std::uint64_t nz, std::span<std::byte> out) override {
+    if (planes_.size() == 1) return read_interleaved_slab(planes_[0], desc_, swap_, z0, nz, out);
+    BRICKFMT_RETURN_IF_ERROR(check_slab_request(desc_, z0, nz, out.size()));
+    // One stream per component plane, each read forwards; then interleave.
+    const std::size_t elem = brickfmt::voxel_type_size(desc_.type);
+    const std::size_t n = planes_.size();
+    const std::uint64_t slice = desc_.dims[0] * desc_.dims[1] * elem;
+    scratch_.resize(out.size() / n);
+    for (std::size_t c = 0; c < n; ++c) {
+      BRICKFMT_RETURN_IF_ERROR(planes_[c].read(z0 * slice, scratch_));
+      if (swap_) swap_bytes(scratch_, elem);
+      const std::size_t voxels = scratch_.size() / elem;
+      for (std::size_t v = 0; v < voxels; ++v) std::memcpy(&out[(v * n + c) * elem], &scratch_[v * elem], elem);
+    }
+    return Status::ok();
+  }
+
+ private:
+  brickfmt::VolumeDesc desc_;
+  std::vector<ChunkedData> planes_;
+  bool swap_;
+  std::vector<std::byte> scratch_;
+};
+
+// Reads header fields at fixed offsets in the header's byte order.
+struct HeaderView {
+  const std::vector<std::byte>& b;
+  bool swap;
+  template <class T>
+  T get(std::size_t off) const {
+    T v;
+    std::memcpy(&v, &b[off], sizeof v);
+    if (swap) {
+      auto bytes = std::as_writable_bytes(std::span<T, 1>(&v, 1));
+      swap_bytes(bytes, sizeof v);
+    }
+    return v;
+  }
+  std::string text(std::size_t off, std::size_t n) const {
+    std::string s(reinterpret_cast<const char*>(&b[off]), n);
+    return std::string(trim(s.substr(0, s.find('\0'))));
+  }
+};
+
+// The parts of either header version the importer uses, widened to one form.
+struct NiftiFields {
+  int version = 1;
+  std::array<std::int64_t, 8> dim{};
+  int datatype = 0;
+  std::array<double, 8> pixdim{};
+  double vox_offset = 0, scl_slope = 0, scl_inter = 0, cal_min = 0, cal_max = 0;
+  int qform_code = 0, sform_code = 0, xyzt_units = 0, intent_code = 0;
+  std::array<double, 6> quatern{};  // b c d qx qy qz
+  std::array<std::array<double, 4>, 3> srow{};
+  std::string descrip, intent_name;
+  bool single_file = true;
+};
+
+Status parse_fields(const std::string& path, const std::vector<std::byte>& b, bool swap, int version, NiftiFields& f) {
+  const HeaderView h{b, swap};
+  f.version = version;
+  if (version == 1) {
+    const std::string magic = h.text(344, 4);
+    if (magic != "n+1" && magic != "ni1")
+      return brickfmt::unsupported("'" + path + "': no NIfTI-1 magic (an Analyze 7.5 header?)");
+    f.single_file = magic == "n+1";
+    for (int i = 0; i < 8; ++i) f.dim[i] = h.get<std::int16_t>(40 + 2 * i);
+    f.datatype = h.get<std::int16_t>(70);
+    for (int i = 0; i < 8; ++i) f.pixdim[i] = h.get<float>(76 + 4 * i);
+    f.vox_offset = h.get<float>(108);
+    f.scl_slope = h.get<float>(112);
+    f.scl_inter = h.get<float>(116);
+    f.xyzt_units = static_cast<unsigned char>(b[123]);
+    f.cal_max = h.get<float>(124);
+    f.cal_min = h.get<float>(128);
+    f.descrip = h.text(148, 80);
+    f.qform_code = h.get<std::int16_t>(252);
+    f.sform_code = h.get<std::int16_t>(254);
+    for (int i = 0; i < 6; ++i) f.quatern[i] = h.get<float>(256 + 4 * i);
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) f.srow[r][c] = h.get<float>(280 + 16 * r + 4 * c);
+    }
+    f.intent_code = h.get<std::int16_t>(68);
+    f.intent_name = h.text(328, 16);
+  } else {
+    const std::string magic(reinterpret_cast<const char*>(&b[4]), 8);
+    if (magic != std::string("n+2\0\r\n\032\n", 8) && magic != std::string("ni2\0\r\n\032\n", 8))
+      return brickfmt::corrupt("'" + path + "': bad NIfTI-2 magic");
+    f.single_file = magic[1] == '+';
+    f.datatype = h.get<std::int16_t>(12);
+    for (int i = 0; i < 8; ++i) f.dim[i] = h.get<std::int64_t>(16 + 8 * i);
+    for (int i = 0; i < 8; ++i) f.pixdim[i] = h.get<double>(104 + 8 * i);
+    f.vox_offset = static_cast<double>(h.get<std::int64_t>(168));
+    f.scl_slope = h.get<double>(176);
+    f.scl_inter = h.get<double>(184);
+    f.cal_max = h.get<double>(192);
+    f.cal_min = h.get<double>(200);
+    f.descrip = h.text(240, 80);
+    f.qform_code = h.get<std::int32_t>(344);
+    f.sform_code = h.get<std::int32_t>(348);
+    for (int i = 0; i < 6; ++i) f.quatern[i] = h.get<double>(352 + 8 * i);
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) f.srow[r][c] = h.get<double>(400 + 32 * r + 8 * c);
+    }
+    f.xyzt_units = h.get<std::int32_t>(500);
+    f.intent_code = h.get<std::int32_t>(504);
+    f.intent_name = h.text(508, 16);
+  }
+  return Status::ok();
+}
+
+struct DataType {
+  VoxelType type;
+  std::uint32_t per_voxel;
+};
+
+std::optional<DataType> map_datatype(int code) {
+  switch (code) {
+    case 2: return DataType{VoxelType::kU8, 1};
+    case 4: return DataType{VoxelType::kI16, 1};
+    case 8: return DataType{VoxelType::kI32, 1};
+    case 16: return DataType{VoxelType::kF32, 1};
+    case 64: return DataType{VoxelType::kF64, 1};
+    case 256: return DataType{VoxelType::kI8, 1};
+    case 512: return DataType{VoxelType::kU16, 1};
+    case 768: return DataType{VoxelType::kU32, 1};
+    case 1024: return DataType{VoxelType::kI64, 1};
+    case 1280: return DataType{VoxelType::kU64, 1};
+    case 128: return DataType{VoxelType::kU8, 3};   // RGB24, interleaved per voxel
+    case 2304: return DataType{VoxelType::kU8, 4};  // RGBA32
+    default: return std::nullopt;
+  }
+}
+
+bool is_gzip_path(const std::string& p) { return ends_with_ci(p, ".gz"); }
+
+// Reads the header bytes (348 or 540) through the right kind of source.
+Status read_header(const std::string& path, std::vector<std::byte>& hdr, bool& swap, int& version) {
+  BRICKFMT_ASSIGN_OR_RETURN(FileHandle file, FileHandle::open(path));
+  std::array<std::byte, 2> magic{};
+  if (file.size() >= 2) BRICKFMT_RETURN_IF_ERROR(file.read_exact(0, magic));
+  const bool gz = magic[0] == std::byte{0x1f} && magic[1] == std::byte{0x8b};
+  ChunkSpec spec{.path = path, .encoding = gz ? Encoding::kDeflate : Encoding::kRaw};
+  // Claim only the 348 bytes every header has, then widen for NIfTI-2.
+  BRICKFMT_ASSIGN_OR_RETURN(auto src,
+                            open_chunk(spec, gz ? 540 : std::min<std::uint64_t>(file.size(), 540), VoxelType::kU8));
+  hdr.assign(4, std::byte{0});
+  if (file.size() < 4) return brickfmt::corrupt("'" + path + "' is too short for a NIfTI header");
+  BRICKFMT_RETURN_IF_ERROR(src->read(0, hdr).with_context("reading the NIfTI header: "));
+  std::int32_t size;
+  std::memcpy(&size, hdr.data(), 4);
+  const std::int32_t swapped = static_cast<std::int32_t>(__builtin_bswap32(static_cast<std::uint32_t>(size)));
+  swap = swapped == 348 || swapped == 540;
+  const std::int32_t s = swap ? swapped : size;
+  if (s != 348 && s != 540)
+    return brickfmt::corrupt("'" + path + "' is not NIfTI: sizeof_hdr is " + std::to_string(size) +
+                             " (348 for NIfTI-1, 540 for NIfTI-2, in either byte order)");
+  version = s == 348 ? 1 : 2;
+  if (!gz && file.size() < static_cast<std::uint64_t>(s))
+    return brickfmt::corrupt("'" + path + "' is " + std::to_string(file.size()) + " bytes; its NIfTI-" +
+                             std::to_string(version) + " header alone needs " + std::to_string(s));
+  hdr.resize(static_cast<std::size_t>(s));
+  return src->read(4, std::span(hdr).subspan(4)).with_context("reading the NIfTI header: ");
+}
+
+}  // namespace
+
+bool probe_nifti(const std::string& path, std::span<const std::byte> head) {
+  if (ends_with_ci(path, ".nii") || ends_with_ci(path, ".nii.gz") || ends_with_ci(path, ".hdr") ||
+      ends_with_ci(path, ".hdr.gz"))
+    return true;
+  if (head.size() < 348) return false;
+  std::int32_t size;
+  std::memcpy(&size, head.data(), 4);
+  const auto sw = static_cast<std::int32_t>(__builtin_bswap32(static_cast<std::uint32_t>(size)));
+  const char* h = reinterpret_cast<const char*>(head.data());
+  if ((size == 348 || sw == 348)) return std::memcmp(h + 344, "n+1", 4) == 0 || std::memcmp(h + 344, "ni1", 4) == 0;
+  if ((size == 540 || sw == 540)) return std::memcmp(h + 4, "n+2", 4) == 0 || std::memcmp(h + 4, "ni2", 4) == 0;
+  return false;
+}
+
+OpenResult open_nifti(const std::string& path, const ImportOptions& options) {
+  std::vector<std::byte> hdr;
+  bool swap = false;
+  int version = 1;
+  BRICKFMT_RETURN_IF_ERROR(read_header(path, hdr, swap, version));
+  NiftiFields f;
+  BRICKFMT_RETURN_IF_ERROR(parse_fields(path, hdr, swap, version, f));
+  const std::string where = "NIfTI header '" + path + "': ";
+
+  const std::int64_t nd = f.dim[0];
+  if (nd < 1 || nd > 7) return brickfmt::corrupt(where + "dim[0] is " + std::to_string(nd) + "; must be 1..7");
+  std::array<std::int64_t, 8> d{};
+  for (int i = 1; i <= 7; ++i) {
+    d[i] = i <= nd ? f.dim[i] : 1;  // dimensions past dim[0] are ignored, per the standard
+    if (d[i] < 1) return brickfmt::corrupt(where + "dim[" + std::to_string(i) + "] is " + std::to_string(d[i]));
+  }
+  if (d[4] > 1)
+    return brickfmt::unsupported(where + "a time series of " + std::to_string(d[4]) +
+                                 " volumes (dim[4]); only single volumes are supported");
+  if (d[6] > 1 || d[7] > 1) return brickfmt::unsupported(where + "dim[6] and dim[7] must be 1");
+  auto dt = map_datatype(f.datatype);
+  if (!dt)
+    return brickfmt::unsupported(where + "datatype " + std::to_string(f.datatype) +
+                                 " (complex, float128 or unknown) is not supported");
+  if (d[5] > 4 || d[5] * dt->per_voxel > 4)
+    return brickfmt::unsupported(where + std::to_string(d[5]) + " vector components (dim[5]) of datatype " +
+                                 std::to_string(f.datatype) + "; at most 4 components in all are supported");
+  const std::size_t header_size = version == 1 ? 348 : 540;
+  if (!std::isfinite(f.vox_offset) || f.vox_offset < 0 || f.vox_offset > 1e15 ||
+      f.vox_offset != std::floor(f.vox_offset) || (f.single_file && f.vox_offset < static_cast<double>(header_size)))
+    return brickfmt::corrupt(where + "vox_offset " + format_double(f.vox_offset) + " is not a byte offset past the " +
+                             std::to_string(header_size) + "-byte header");
+
+  brickfmt::VolumeDesc desc;
+  desc.type = dt->type;
+  const std::uint32_t planes = static_cast<std::uint32_t>(d[5]);
+  desc.components = planes * dt->per_voxel;
+  for (int i = 0; i < 3; ++i) {
+    desc.dims[i] = static_cast<std::uint64_t>(d[i + 1]);
+    desc.spacing[i] = f.pixdim[i + 1];
+  }
+  BRICKFMT_RETURN_IF_ERROR(check_volume_size(path, desc.dims, desc.voxel_bytes()));
+
+  // Data: beside the header for "ni1"/"ni2" (.hdr → .img), else in the same file.
+  std::string data_path = path;
+  if (!f.single_file) {
+    const bool gz = is_gzip_path(path);
+    const std::string stem = path.substr(0, path.size() - (gz ? 7 : 4));
+    data_path = stem + (gz ? ".img.gz" : ".img");
+    if (!ends_with_ci(path, gz ? ".hdr.gz" : ".hdr"))
+      return brickfmt::unsupported(where + "a two-file (ni1/ni2) header must be named .hdr with its data in .img");
+  }
+  BRICKFMT_ASSIGN_OR_RETURN(std::string head, read_file_head(data_path, 2));
+  const bool gz = head.size() == 2 && head[0] == '\x1f' && head[1] == '\x8b';
+  const std::uint64_t plane_bytes = brickfmt::product(desc.dims) * dt->per_voxel * brickfmt::voxel_type_size(desc.type);
+  std::vector<ChunkedData> streams;
+  for (std::uint32_t c = 0; c < planes; ++c) {
+    ChunkSpec spec{.path = data_path,
+                   .encoding = gz ? Encoding::kDeflate : Encoding::kRaw,
+                   .decoded_skip = static_cast<std::uint64_t>(f.vox_offset) + c * plane_bytes};
+    BRICKFMT_ASSIGN_OR_RETURN(ChunkedData data, ChunkedData::open({spec}, plane_bytes, desc.type));
+    streams.push_back(std::move(data));
+  }
+
+  auto& md = desc.metadata;
+  auto set = [&](const std::string& k, std::string v) { brickfmt::set_metadata(md, k, std::move(v)); };
+  set("source_format", "nifti");
+  set("source_file", base_name(path));
+  set("nifti.version", std::to_string(version));
+  set("nifti.datatype", std::to_string(f.datatype));
+  if (brickfmt::voxel_type_size(desc.type) > 1) set("original_byte_order", swap != kHostBigEndian ? "big" : "little");
+  if (std::isfinite(f.scl_slope) && f.scl_slope != 0 && !(f.scl_slope == 1 && f.scl_inter == 0)) {
+    set("rescale_slope", format_double(f.scl_slope));
+    set("rescale_intercept", format_double(std::isfinite(f.scl_inter) ? f.scl_inter : 0.0));
+  }
+  if (!f.descrip.empty()) set("nifti.descrip", f.descrip);
+  if (!f.intent_name.empty()) set("nifti.intent_name", f.intent_name);
+  if (f.intent_code) set("nifti.intent_code", std::to_string(f.intent_code));
+  if (f.cal_min != 0 || f.cal_max != 0)
+    set("nifti.cal_range", format_double(f.cal_min) + " " + format_double(f.cal_max));
+  static constexpr const char* kUnits[] = {"", "m", "mm", "um"};
+  if ((f.xyzt_units & 7) >= 1 && (f.xyzt_units & 7) <= 3) set("spatial_units", kUnits[f.xyzt_units & 7]);
+  set("nifti.qform_code", std::to_string(f.qform_code));
+  set("nifti.qform", format_doubles(f.quatern) + " " + format_double(f.pixdim[0]));  // b c d qx qy qz qfac
+  set("nifti.sform_code", std::to_string(f.sform_code));
+  std::vector<double> srow;
+  for (const auto& r : f.srow) srow.insert(srow.end(), r.begin(), r.end());
+  set("nifti.sform", format_doubles(srow));
+
+  std::array<std::array<double, 3>, 3> rows{};
+  if (f.sform_code > 0) {
+    for (int i = 0; i < 3; ++i) {
+      desc.origin[i] = f.srow[i][3];
+      for (int j = 0; j < 3; ++j) rows[i][j] = f.srow[j][i];  // axis i = column i of the affine
+    }
+    set("origin_source", "sform");
+  } else if (f.qform_code > 0) {
+    const double b = f.quatern[0], c = f.quatern[1], q = f.quatern[2];
+    const double a = std::sqrt(std::max(0.0, 1.0 - (b * b + c * c + q * q)));
+    const double qfac = f.pixdim[0] < 0 ? -1.0 : 1.0;
+    const double r[3][3] = {{a * a + b * b - c * c - q * q, 2 * (b * c - a * q), 2 * (b * q + a * c)},
+                            {2 * (b * c + a * q), a * a + c * c - b * b - q * q, 2 * (c * q - a * b)},
+                            {2 * (b * q - a * c), 2 * (c * q + a * b), a * a + q * q - c * c - b * b}};
+    for (int i = 0; i < 3; ++i) {
+      desc.origin[i] = f.quatern[3 + i];
+      for (int j = 0; j < 3; ++j) rows[i][j] = r[j][i] * (i == 2 ? qfac : 1.0);
+    }
+    set("origin_source", "qform");
+  }
+  if (f.sform_code > 0 || f.qform_code > 0) {
+    set("direction", format_direction(rows));
+    set("space", "RAS");
+  }
+  sanitize_geometry(desc);
+  BRICKFMT_RETURN_IF_ERROR(apply_header_options(path, options, desc));
+  const bool swap_data = swap && brickfmt::voxel_type_size(desc.type) > 1;
+  return std::unique_ptr<VolumeInput>(new NiftiInput(std::move(desc), std::move(streams), swap_data));
+}
+
+}  // namespace brickconv
