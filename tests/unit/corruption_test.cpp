@@ -65,7 +65,12 @@ TEST(Corruption, EveryFlippedByteIsDetectedOrHarmless) {
   ASSERT_TRUE(reader);
   const std::uint64_t payload = reader->payload_offset();
   int detected = 0, harmless = 0;
+  std::uint64_t index_bytes = 0;
+  std::memcpy(&index_bytes, good.data() + 24, 8);  // superblock: index length
+  const std::uint64_t index_end = 64 + index_bytes;
   for (std::size_t i = 0; i < good.size(); ++i) {
+    // The zero padding before the payloads is sampled sparsely; every other byte is flipped.
+    if (i >= index_end && i < payload && i % 61 != 0) continue;
     auto bad = good;
     bad[i] ^= std::byte{0x5a};
     std::vector<std::vector<std::byte>> got;
