@@ -118,6 +118,28 @@ check "tiny file" 4 "$inspect" "$work/tiny.brick"
 check "not a brick file" 4 "$inspect" "$work/ramp.raw"
 expect_output "magic" "BRICKFMT"
 
+# Privacy: header text that may identify a patient is withheld unless --keep-phi.
+{ printf 'NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: raw\nendian: little\ncontent: John Doe head\nPatientName:=John Doe\n\n'; printf '\x01\x02\x03\x04\x05\x06\x07\x08'; } >"$work/phi.nrrd"
+check "convert nrrd with PHI" 0 "$convert" "$work/phi.nrrd" -q -o "$work/phi.brick"
+check "inspect PHI-free" 0 "$inspect" "$work/phi.brick" --json
+if grep -q "John" "$work/last.out"; then echo "FAIL: patient name copied without --keep-phi"; failures=$((failures + 1)); else passes=$((passes + 1)); fi
+expect_output "withheld note" "withheld_metadata"
+check "convert with --keep-phi" 0 "$convert" "$work/phi.nrrd" -q --keep-phi -o "$work/phi2.brick"
+check "inspect kept PHI" 0 "$inspect" "$work/phi2.brick" --json
+expect_output "kept with --keep-phi" "John Doe"
+
+# Real MRI written by other software (Debian's mricron-data), when installed:
+# converted, verified, and every coarse level recomputed from level 0.
+ch2=/usr/share/mricron/templates/ch2.nii.gz
+if [ -r "$ch2" ]; then
+  check "convert real MRI" 0 "$convert" "$ch2" -q --brick 32 --codec zstd:3 -o "$work/ch2.brick"
+  check "verify real MRI" 0 "$inspect" "$work/ch2.brick" --verify -q
+  check "exact mean on real MRI" 0 "$inspect" "$work/ch2.brick" --check-levels
+  expect_output "check-levels ok" ": OK:"
+else
+  echo "note: $ch2 not installed (Debian package mricron-data); real-MRI checks not run"
+fi
+
 # Interrupted conversion: exit 130, nothing under the target name, no temporaries.
 "$convert" synth:mandelbulb:384x384x384:u16 -o "$work/int.brick" -q --threads 1 2>"$work/int.err" &
 pid=$!

@@ -215,8 +215,8 @@ TEST(ImporterNrrd, GeometryAndMetadata) {
   EXPECT_EQ(d.origin, (brickfmt::Vec3d{1.5, -2, 3}));
   EXPECT_EQ(meta(d, "direction"), "0 1 0 -1 0 0 0 0 1");
   EXPECT_EQ(meta(d, "space"), "left-posterior-superior");
-  EXPECT_EQ(meta(d, "patient"), "nobody");
-  EXPECT_EQ(meta(d, "units"), "HU");
+  EXPECT_EQ(meta(d, "nrrd.kv.patient"), "nobody");
+  EXPECT_EQ(meta(d, "nrrd.kv.units"), "HU");
   EXPECT_EQ(meta(d, "nrrd.content"), "phantom");
 
   write_text(dir.file("s.nrrd"),

@@ -9,6 +9,7 @@
 #include "brickfmt/builder.hpp"
 #include "brickfmt/version.hpp"
 #include "cli_common.hpp"
+#include "metadata_privacy.hpp"
 #include "volume_input.hpp"
 
 namespace {
@@ -26,7 +27,7 @@ struct Args {
   std::uint64_t seed = 0;
   std::string memory;
   unsigned threads = 0;
-  bool quiet = false, json = false, fsync = false;
+  bool quiet = false, json = false, fsync = false, keep_phi = false;
 };
 
 int fail(const brickfmt::Status& s) {
@@ -74,6 +75,7 @@ int main(int argc, char** argv) {
   app.add_option("--filter", a.filter, "downsampling: mean|median|min|max|mode|nearest (default mean, exact)");
   app.add_option("--memory", a.memory, "memory budget, e.g. 512MiB, 2GiB (default: min(2 GiB, RAM/4))");
   app.add_option("--threads", a.threads, "worker threads (default: all cores)");
+  app.add_flag("--keep-phi", a.keep_phi, "keep header text that may identify a patient (names, IDs, dates, descriptions, file name)");
   app.add_flag("--fsync", a.fsync, "fsync the file before renaming it into place");
   app.add_flag("-q,--quiet", a.quiet, "no progress or summary");
   app.add_flag("--json", a.json, "print the result as one JSON object on stdout");
@@ -135,16 +137,20 @@ int main(int argc, char** argv) {
 
   auto input = brickconv::open_volume(a.input, a.format, io);
   if (!input) return fail(input.status());
-  brickconv::VolumeInput& src = **input;
+  brickconv::VolumeInput& importer = **input;
+  brickconv::PrivacyFilteredSource filtered(importer);
+  brickfmt::SlabSource& src = a.keep_phi ? static_cast<brickfmt::SlabSource&>(importer) : filtered;
   const brickfmt::VolumeDesc& desc = src.describe();
 
-  std::string cmdline;
-  for (int i = 1; i < argc; ++i) cmdline += std::string(i > 1 ? " " : "") + argv[i];
+  // The settings, not the command line: paths can identify a patient.
   opt.extra_metadata = {{"converter", std::string("brick-convert ") + brickfmt::library_version()},
-                        {"converter_arguments", cmdline},
                         {"converter_settings", "brick=" + a.brick + " ghost=" + std::to_string(a.ghost) + " codec=" +
                                                    brickfmt::to_string(opt.codec) + " shuffle=" + a.shuffle +
                                                    " layout=" + a.layout + " filter=" + a.filter}};
+  if (!a.keep_phi && filtered.withheld() > 0) {
+    opt.extra_metadata.emplace_back("withheld_metadata", std::to_string(filtered.withheld()) +
+                                                             " source field(s) that may identify a patient (convert with --keep-phi to keep them)");
+  }
 
   install_interrupt_handler();
   ProgressLine progress(!a.quiet && !a.json);
@@ -159,7 +165,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %llux%llux%llu %s x%u (%s), %s; memory budget %s (working buffers %s)\n",
                  a.input.c_str(), (unsigned long long)desc.dims[0], (unsigned long long)desc.dims[1],
                  (unsigned long long)desc.dims[2], brickfmt::voxel_type_name(desc.type), desc.components,
-                 std::string(src.format_name()).c_str(),
+                 std::string(importer.format_name()).c_str(),
                  format_bytes(brickfmt::product(desc.dims) * desc.voxel_bytes()).c_str(), format_bytes(budget).c_str(),
                  format_bytes(brickfmt::estimate_build_memory(desc, opt)).c_str());
   }

@@ -1,0 +1,40 @@
+#include "metadata_privacy.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <string_view>
+
+namespace brickconv {
+
+bool may_identify_patient(const std::string& key) {
+  std::string k = key;
+  std::transform(k.begin(), k.end(), k.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  // Arbitrary user fields of the formats and free-text fields.
+  static constexpr std::array<std::string_view, 6> kPrefixes = {"nrrd.kv.", "nrrd.content", "nifti.descrip", "nifti.aux_file",
+                                                                "nifti.db_name", "source_file"};
+  for (auto p : kPrefixes) {
+    if (k.rfind(p, 0) == 0) return true;
+  }
+  static constexpr std::array<std::string_view, 14> kWords = {"patient", "name", "birth", "physician", "institution",
+                                                               "address", "operator", "accession", "study", "date",
+                                                               "comment", "descrip", "referring", "performing"};
+  for (auto w : kWords) {
+    if (k.find(w) != std::string::npos) return true;
+  }
+  return false;
+}
+
+PrivacyFilteredSource::PrivacyFilteredSource(brickfmt::SlabSource& inner) : inner_(inner), desc_(inner.describe()) {
+  brickfmt::Metadata kept;
+  for (auto& kv : desc_.metadata) {
+    if (may_identify_patient(kv.first)) {
+      ++withheld_;
+    } else {
+      kept.push_back(std::move(kv));
+    }
+  }
+  desc_.metadata = std::move(kept);
+}
+
+}  // namespace brickconv
