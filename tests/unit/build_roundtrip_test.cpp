@@ -399,3 +399,40 @@ TEST(Build, OutputIsDeterministicAcrossThreadCounts) {
 
 }  // namespace
 }  // namespace brickfmt
+
+namespace brickfmt {
+namespace {
+
+// Regression: min/max treat -0 and +0 as equal, but the histogram keeps them in
+// separate bins; every voxel must be counted exactly once on every level.
+TEST(Histogram, SignedZerosAreCountedOnEveryLevel) {
+  const Vec3u dims{17, 13, 11};
+  std::vector<float> v(product(dims));
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = (i % 3 == 0) ? 0.0f : (i % 3 == 1 ? -0.0f : (i % 5 == 0 ? 1.0f : -0.0f));
+  VolumeDesc desc;
+  desc.dims = dims;
+  desc.type = VoxelType::kF32;
+  testing::TempDir tmp;
+  std::vector<std::vector<std::uint64_t>> first;
+  for (unsigned threads : {1u, 2u}) {
+    MemorySource src(desc, testing::to_bytes(v));
+    BuildOptions opt;
+    opt.brick_inner = {4, 4, 4};
+    opt.threads = threads;
+    ASSERT_TRUE(build_file(src, opt, tmp.file("z.brick")));
+    auto r = Reader::open(tmp.file("z.brick"));
+    ASSERT_TRUE(r);
+    std::vector<std::vector<std::uint64_t>> all;
+    for (std::size_t k = 0; k < r->level_count(); ++k) {
+      const LevelHistogram& h = r->histogram(k, 0);
+      std::uint64_t sum = h.nan_count;
+      for (auto c : h.counts) sum += c;
+      EXPECT_EQ(sum, product(r->level(k).dims)) << "level " << k << " threads " << threads;
+      all.push_back(h.counts);
+    }
+    if (threads == 1) first = all; else EXPECT_EQ(all, first);
+  }
+}
+
+}  // namespace
+}  // namespace brickfmt

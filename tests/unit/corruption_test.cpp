@@ -15,10 +15,10 @@ namespace {
 std::vector<std::byte> small_file(testing::TempDir& tmp) {
   VolumeDesc desc;
   desc.dims = {13, 9, 7};
-  desc.type = VoxelType::kF32;
+  desc.type = VoxelType::kI16;  // a compact histogram keeps the index (and the test) small
   desc.components = 2;
-  std::vector<float> v(product(desc.dims) * 2);
-  for (std::size_t i = 0; i < v.size(); ++i) v[i] = static_cast<float>(i % 37) * 0.5f;
+  std::vector<std::int16_t> v(product(desc.dims) * 2);
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = static_cast<std::int16_t>(i % 37) - 18;
   testing::MemorySource src(desc, testing::to_bytes(v));
   BuildOptions opt;
   opt.brick_inner = {4, 4, 4};

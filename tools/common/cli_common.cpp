@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -92,7 +93,8 @@ std::optional<std::array<T, 3>> parse_vec3(std::string_view text, bool allow_sca
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
-  if (start < s.size() && n == 3 && s.find(',', start) != std::string::npos) return std::nullopt;
+  // A third comma means a fourth (or an empty) element: reject.
+  if (std::count(s.begin(), s.end(), ',') > 2) return std::nullopt;
   if (n == 1 && allow_scalar) return std::array<T, 3>{out[0], out[0], out[0]};
   if (n != 3) return std::nullopt;
   return out;

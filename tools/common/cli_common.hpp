@@ -29,7 +29,8 @@ enum ExitCode : int {
 };
 int exit_code_for(const brickfmt::Status& s);
 inline constexpr const char* kExitCodeHelp =
-    "Exit codes: 0 ok, 1 check failed, 2 usage, 3 I/O error, 4 corrupt input, 5 unsupported,\n"
+    "Exit codes: 0 ok, 1 check failed (--check-levels), 2 usage, 3 I/O error, 4 corrupt or damaged input\n"
+    "(also --verify finding damage), 5 unsupported,\n"
     "6 memory budget too small, 70 internal error, 130 interrupted.";
 
 // "512MiB", "2GiB", "1.5G", "4096", "64k" (k/M/G/T, with or without "iB"/"B",

@@ -194,7 +194,7 @@ int main(int argc, char** argv) {
     j["working_bytes"] = r.working_bytes;
     j["staged_in_memory_bytes"] = r.staged_in_memory;
     j["spilled_bytes"] = r.spilled_bytes;
-    std::cout << j.dump(2) << "\n";
+    std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   } else if (!a.quiet) {
     std::fprintf(stderr, "wrote %s: %s (ratio %.2f), %zu levels, %llu bricks (%llu constant), %.2f s, %.0f MB/s; staged %s in memory, %s spilled\n",
                  a.output.c_str(), format_bytes(r.file_bytes).c_str(),

@@ -11,11 +11,14 @@ bool may_identify_patient(const std::string& key) {
   std::string k = key;
   std::transform(k.begin(), k.end(), k.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   // Arbitrary user fields of the formats and free-text fields.
-  static constexpr std::array<std::string_view, 6> kPrefixes = {"nrrd.kv.", "nrrd.content", "nifti.descrip", "nifti.aux_file",
-                                                                "nifti.db_name", "source_file"};
+  static constexpr std::array<std::string_view, 8> kPrefixes = {
+      "nrrd.kv.",      "nrrd.content", "nrrd.data_file", "nifti.descrip", "nifti.aux_file",
+      "nifti.db_name", "source_file",  "metaimage.elementdatafile"};
   for (auto p : kPrefixes) {
     if (k.rfind(p, 0) == 0) return true;
   }
+  // DICOM tags carried in headers (ITK writes "0010|0010 = Doe^John" into MetaImage files).
+  if (k.find('|') != std::string::npos) return true;
   static constexpr std::array<std::string_view, 14> kWords = {"patient", "name", "birth", "physician", "institution",
                                                                "address", "operator", "accession", "study", "date",
                                                                "comment", "descrip", "referring", "performing"};
@@ -27,8 +30,10 @@ bool may_identify_patient(const std::string& key) {
 
 PrivacyFilteredSource::PrivacyFilteredSource(brickfmt::SlabSource& inner) : inner_(inner), desc_(inner.describe()) {
   brickfmt::Metadata kept;
+  const std::string* format = brickfmt::find_metadata(desc_.metadata, "source_format");
+  const bool synthetic = format && *format == "synthetic";  // its "file" is a generator spec
   for (auto& kv : desc_.metadata) {
-    if (may_identify_patient(kv.first)) {
+    if (may_identify_patient(kv.first) && !(synthetic && kv.first == "source_file")) {
       ++withheld_;
     } else {
       kept.push_back(std::move(kv));

@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
     std::string s = extract_brick + ",";
     for (std::size_t start = 0, comma; n < 4 && (comma = s.find(',', start)) != std::string::npos; start = comma + 1) {
       const std::string part = s.substr(start, comma - start);
-      if (part.empty() || part.find_first_not_of("0123456789") != std::string::npos) break;
+      if (part.empty() || part.size() > 18 || part.find_first_not_of("0123456789") != std::string::npos) break;
       v[n++] = std::stoull(part);
     }
     if (n != 4 || std::count(s.begin(), s.end(), ',') != 4) {
@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
     if (json) {
       nlohmann::json j{{"file", path}, {"ok", res.problems.empty()}, {"bricks", res.bricks},
                        {"checked_stored_bytes", res.checked_bytes}, {"problems", res.problems}};
-      std::cout << j.dump(2) << "\n";
+      std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     } else {
       for (const auto& p : res.problems) std::fprintf(stderr, "brick-inspect: %s\n", p.c_str());
       std::printf("%s: %s: index ok, %llu bricks, %llu stored bytes checked, %zu problem(s)\n", path.c_str(),
@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
       nlohmann::json j{{"file", path}, {"ok", res.problems.empty()}, {"filter", brickfmt::filter_name(r.description().filter)},
                        {"voxels_checked", res.voxels_checked}, {"inexact_float_voxels", res.inexact_float_voxels},
                        {"problems", res.problems}};
-      std::cout << j.dump(2) << "\n";
+      std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     } else {
       for (const auto& p : res.problems) std::fprintf(stderr, "brick-inspect: %s\n", p.c_str());
       if (!res.not_applicable) {
@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
   if (bricks) {
     const auto b = brickinspect::bricks_json(r);
     if (json) {
-      std::cout << b.dump(1) << "\n";
+      std::cout << b.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     } else {
       std::printf("%-5s %-6s %-6s %-6s %-14s %-12s %-6s %-8s %-s\n", "level", "x", "y", "z", "offset", "stored", "codec", "const", "min..max");
       for (const auto& e : b) {
@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
     return kExitOk;
   }
   if (json) {
-    std::cout << brickinspect::describe_json(r).dump(2) << "\n";
+    std::cout << brickinspect::describe_json(r).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   } else {
     brickinspect::print_summary(r, path);
   }

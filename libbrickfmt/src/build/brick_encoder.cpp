@@ -90,7 +90,12 @@ void brick_statistics(const T* data, const Vec3u& stored, std::uint32_t comps, s
     record->max[c] = ScalarBits::of(hi[c]);
     if (!seen) continue;
     // Fold this brick's 32-bit counts into the thread's 64-bit histogram.
-    const std::uint32_t b0 = histogram_bin(lo[c]), b1 = histogram_bin(hi[c]);
+    std::uint32_t b0 = histogram_bin(lo[c]), b1 = histogram_bin(hi[c]);
+    if constexpr (std::is_floating_point_v<T>) {
+      // min/max compare -0 and +0 as equal, but they fall in different bins.
+      if (lo[c] == 0) b0 = histogram_bin(T(-0.0));
+      if (hi[c] == 0) b1 = histogram_bin(T(+0.0));
+    }
     std::uint32_t* h0 = scratch.hist32.data() + std::size_t{2 * c} * bins;
     std::uint32_t* h1 = h0 + bins;
     std::uint64_t* h = scratch.histogram.data() + std::size_t{c} * bins;

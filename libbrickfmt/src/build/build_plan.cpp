@@ -2,6 +2,9 @@
 
 #include <unistd.h>
 
+#define ZSTD_STATIC_LINKING_ONLY  // ZSTD_estimateCCtxSize_usingCParams: sizing the budget
+#include <zstd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <thread>
@@ -101,6 +104,10 @@ Result<BuildPlan> resolve_build_plan(const VolumeDesc& volume, const BuildOption
 
 std::uint64_t estimate_build_memory(const VolumeDesc& volume, const BuildOptions& o) {
   using namespace detail;
+  if (!validate_volume_geometry(volume.dims, volume.spacing, volume.origin) ||
+      !validate_brick_shape(o.brick_inner, o.ghost) || volume.components < 1 || volume.components > 4) {
+    return 0;  // build_file reports what is wrong
+  }
   const std::uint64_t vb = volume.voxel_bytes();
   const std::uint64_t bins = histogram_bin_count(volume.type);
   const auto levels = plan_levels(volume.dims, volume.spacing, volume.origin, o.brick_inner);
@@ -117,9 +124,20 @@ std::uint64_t estimate_build_memory(const VolumeDesc& volume, const BuildOptions
   const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
   const std::uint64_t brick = (o.brick_inner[0] + 2 * o.ghost) * (o.brick_inner[1] + 2 * o.ghost) *
                               (o.brick_inner[2] + 2 * o.ghost) * vb;
-  // raw + shuffled + compressed (≈ raw) + sample, and a histogram, per thread
-  bytes += threads * (3 * brick + brick / 64 + 40000 + bins * volume.components * 8);
-  bytes += records * (sizeof(BrickRecord) + 24);  // records and stager slots
+  // Per thread: raw + shuffled + compressed (≈ raw) + sample; a 64-bit histogram and two
+  // 32-bit ones; the codec's own state.
+  std::uint64_t codec_state = 0;
+  const int level = o.codec.level == 0 ? default_codec_level(o.codec.id) : o.codec.level;
+  if (o.codec.id == CodecId::kZstd) {
+    codec_state = ZSTD_estimateCCtxSize_usingCParams(ZSTD_getCParams(level, brick, 0));
+  } else if (o.codec.id == CodecId::kBzip2) {
+    codec_state = 400000ull * static_cast<std::uint64_t>(std::max(level, 1)) + (1ull << 20);  // bzip2: ~400 kB per 100k block + tables
+  } else if (o.codec.id == CodecId::kLz4hc) {
+    codec_state = 256 << 10;
+  }
+  bytes += threads * (3 * brick + brick / 64 + 40000 + bins * volume.components * 16 + codec_state);
+  // Records, stager slots, the disk order and the encoded index (built at assembly).
+  bytes += records * (sizeof(BrickRecord) + 24 + 16 + 32 + 16 * volume.components);
   return bytes + kSlack;
 }
 
