@@ -56,8 +56,8 @@ for codec in none lz4 zstd:1; do
   done
 done
 
-lz4_t=$(awk '$1=="lz4" {print $3}' "$results")
-zstd_t=$(awk '$1=="zstd" {print $3}' "$results")
+lz4_t=$(awk '$1=="lz4" {print $(NF-2)}' "$results")
+zstd_t=$(awk '$1=="zstd" {print $(NF-2)}' "$results")
 echo "Input: $volume as raw ($bytes bytes), medians of $runs runs, $(nproc) cores, $(uname -r)"
 echo
 echo "| command | seconds | input MB/s | peak RSS MiB | output MiB | ratio |"
