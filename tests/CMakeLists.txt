@@ -17,4 +17,4 @@ if(NOT BRICKFMT_SANITIZE)
 endif()
 # The tools as a user runs them: conversions, errors, exit codes, no partial files.
 add_test(NAME cli_tools COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
-         $<TARGET_FILE:brick-convert> $<TARGET_FILE:brick-inspect>)
+         $<TARGET_FILE:brick-convert> $<TARGET_FILE:brick-inspect> $<TARGET_FILE:brick-rebrick>)

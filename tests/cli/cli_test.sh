@@ -3,6 +3,7 @@
 set -uo pipefail
 convert="$1"
 inspect="$2"
+rebrick="${3:-}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 failures=0
@@ -120,6 +121,26 @@ head -c 30 "$work/ramp.brick" >"$work/tiny.brick"
 check "tiny file" 4 "$inspect" "$work/tiny.brick"
 check "not a brick file" 4 "$inspect" "$work/ramp.raw"
 expect_output "magic" "BRICKFMT"
+
+# brick-rebrick: the same bricks and records as a native conversion with the new settings.
+if [ -n "$rebrick" ]; then
+  check "--help rebrick" 0 "$rebrick" --help
+  check "big bricks" 0 "$convert" "$work/ramp.raw" --dims 37,29,23 --type u16 --brick 16 --ghost 1 --sub-brick-stats 8:2 -q -o "$work/big.brick"
+  check "rebrick" 0 "$rebrick" "$work/big.brick" --brick 8 --ghost 2 --codec zstd:3 --layout morton -q -o "$work/re.brick"
+  check "native small" 0 "$convert" "$work/ramp.raw" --dims 37,29,23 --type u16 --brick 8 --ghost 2 --codec zstd:3 --layout morton --sub-brick-stats none -q -o "$work/nat.brick"
+  "$inspect" "$work/re.brick" --bricks --json | grep -E '"(checksum|min|max|level|x|y|z|stored_bytes)"' >"$work/re.txt"
+  "$inspect" "$work/nat.brick" --bricks --json | grep -E '"(checksum|min|max|level|x|y|z|stored_bytes)"' >"$work/nat.txt"
+  if cmp -s "$work/re.txt" "$work/nat.txt" && [ -s "$work/re.txt" ]; then passes=$((passes + 1)); else echo "FAIL: rebricked records differ from native"; failures=$((failures + 1)); fi
+  # The runtime rebricker serves the same brick a native file holds, and exact records from the table.
+  check "rebricked extract" 0 "$inspect" "$work/big.brick" --rebrick 8,2 --extract-brick 0,2,1,1 -o "$work/rb.raw"
+  check "native extract" 0 "$inspect" "$work/nat.brick" --extract-brick 0,2,1,1 -o "$work/nb.raw"
+  cmp -s "$work/rb.raw" "$work/nb.raw" && passes=$((passes + 1)) || { echo "FAIL: rebricked brick differs"; failures=$((failures + 1)); }
+  check "rebricked records" 0 "$inspect" "$work/big.brick" --rebrick 8,2 --bricks --json
+  expect_output "exact from the table" '"exact": true'
+  check "rebricked records, no table" 0 "$inspect" "$work/big.brick" --rebrick 8,0 --bricks --json
+  expect_output "conservative without a table" '"exact": false'
+  check "rebrick larger than stored" 2 "$inspect" "$work/big.brick" --rebrick 32,9 --bricks
+fi
 
 # Privacy: header text that may identify a patient is withheld unless --keep-phi.
 { printf 'NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: raw\nendian: little\ncontent: John Doe head\nPatientName:=John Doe\n\n'; printf '\x01\x02\x03\x04\x05\x06\x07\x08'; } >"$work/phi.nrrd"

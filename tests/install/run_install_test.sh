@@ -12,4 +12,5 @@ cmake --build "$work/build" >/dev/null
 "$work/build/consumer" "$work/out.brick"
 test -x "$work/prefix/bin/brick-convert"
 test -x "$work/prefix/bin/brick-inspect"
+test -x "$work/prefix/bin/brick-rebrick"
 echo "install test: ok"

@@ -123,7 +123,13 @@ struct File {
   std::vector<Record> records;
   std::vector<std::vector<Histogram>> hist;  // [level][component]
   std::vector<std::pair<std::string, std::string>> metadata;
-  u64 index_end = 0;  // file offset just past the metadata
+  struct SubStats {
+    u32 inner[3] = {0, 0, 0};
+    u32 ghost = 0;
+    Bytes records;  // per level, per small brick (scanline): min[c] then max[c], 8 bytes each
+  };
+  std::vector<SubStats> sub_stats;  // §4.6 section tag 1 (format ≥ 1.1)
+  u64 index_end = 0;  // file offset just past the last index byte
 
   u64 scalar() const { return kScalarSize[h.type]; }
   u64 voxel_bytes() const { return scalar() * h.comps; }
@@ -319,7 +325,35 @@ ParseError parse_file(const Bytes& file, File* f) {
     if (!c.get(&vn) || vn > 16777216 || !c.get_bytes(vn, &value)) return corrupt("M1: value");
     f->metadata.emplace_back(std::move(key), std::move(value));
   }
-  if (c.remaining() != 0) return corrupt("E1: bytes after the metadata");
+  // §4.6 extension sections (minor ≥ 1): count, then {tag u32, reserved u32, length u64, payload}.
+  if (sb.minor >= 1) {
+    u32 sections = 0;
+    if (!c.get(&sections)) return corrupt("X1: section count");
+    for (u32 i = 0; i < sections; ++i) {
+      u32 tag = 0, reserved = 0;
+      u64 length = 0;
+      if (!c.get(&tag) || !c.get(&reserved) || !c.get(&length) || length > c.remaining()) return corrupt("X1: section header");
+      if (reserved != 0) return corrupt("X1: reserved");
+      std::string payload;
+      c.get_bytes(length, &payload);
+      if (tag != 1) continue;  // unknown sections are skipped
+      File::SubStats t;
+      if (payload.size() < 16) return corrupt("X2: sub-brick header");
+      std::memcpy(t.inner, payload.data(), 12);
+      std::memcpy(&t.ghost, payload.data() + 12, 4);
+      u64 expect = 0;
+      for (const Level& lv : f->levels) {
+        u64 n = 1;
+        for (int a = 0; a < 3; ++a) n *= (lv.dims[a] + t.inner[a] - 1) / t.inner[a];
+        expect += n * 16 * h.comps;
+      }
+      if (payload.size() - 16 != expect) return corrupt("X2: sub-brick table size");
+      t.records.resize(expect);
+      std::memcpy(t.records.data(), payload.data() + 16, expect);
+      f->sub_stats.push_back(std::move(t));
+    }
+  }
+  if (c.remaining() != 0) return corrupt("E1: bytes after the metadata (and sections)");
   f->index_end = sb.index_offset + c.pos();
   return {};
 }
@@ -871,6 +905,11 @@ TEST_P(SpecReader, ParsesAndCrossChecksTheLibrary) {
   opt.filter = cs.filter;
   opt.threads = 3;
   opt.extra_metadata = kExtraMetadata;
+  // §4.6: two sub-brick shapes, one with the file's ghost and one without.
+  SubBrickShape half;
+  for (int a = 0; a < 3; ++a) half.inner[a] = std::max<u64>(1, cs.inner[a] / 2);
+  half.ghost = (cs.ghost + 1) % 5;
+  opt.sub_brick_stats = {half, {{1, 1, 1}, 0}};
   TempDir dir;
   const std::string path = dir.file("spec.brick");
   auto report = build_file(source, opt, path);
@@ -882,7 +921,7 @@ TEST_P(SpecReader, ParsesAndCrossChecksTheLibrary) {
   const ParseError err = parse_file(bytes, &f);
   ASSERT_FALSE(err) << err.what;
   EXPECT_EQ(f.sb.major, 1);
-  EXPECT_EQ(f.sb.minor, 0);
+  EXPECT_EQ(f.sb.minor, 1);
   // §2: padding to a multiple of 4096, zero-filled; payloads back to back.
   EXPECT_EQ(f.index_end, f.sb.index_offset + f.sb.index_bytes);
   EXPECT_EQ(f.sb.payload_offset, (f.index_end + 4095) / 4096 * 4096);
@@ -1062,6 +1101,55 @@ TEST_P(SpecReader, ParsesAndCrossChecksTheLibrary) {
   if (cs.shuffle == ShuffleMode::kOn && s > 1) { EXPECT_GT(shuffled, 0u) << "the shuffle path was not exercised"; }
   if (cs.fill == Fill::kNoise) { EXPECT_GT(raw_fallbacks, 0u) << "incompressible bricks must be stored raw (§8.4)"; }
   if (cs.fill == Fill::kAllNaN) { EXPECT_EQ(f.sb.payload_offset, f.sb.file_bytes) << "every brick is constant"; }
+
+  // §4.6: every sub-brick record equals the §9.1 min/max of that small brick's stored box
+  // (inner ± its ghost, clamped), recomputed from the decoded level.
+  ASSERT_EQ(f.sub_stats.size(), 2u);
+  for (const File::SubStats& t : f.sub_stats) {
+    u64 at_rec = 0;
+    for (std::size_t k = 0; k < f.levels.size(); ++k) {
+      const Level& lv = f.levels[k];
+      u64 g[3];
+      for (int a = 0; a < 3; ++a) g[a] = (lv.dims[a] + t.inner[a] - 1) / t.inner[a];
+      for (u64 bz = 0; bz < g[2]; ++bz)
+        for (u64 by = 0; by < g[1]; ++by)
+          for (u64 bx = 0; bx < g[0]; ++bx, at_rec += 16 * h.comps) {
+            const u64 b[3] = {bx, by, bz};
+            u64 lo3[3], hi3[3];
+            for (int a = 0; a < 3; ++a) {
+              const std::int64_t lo = static_cast<std::int64_t>(b[a] * t.inner[a]) - t.ghost;
+              const std::int64_t hi = static_cast<std::int64_t>(std::min<u64>((b[a] + 1) * t.inner[a], lv.dims[a])) + t.ghost;
+              lo3[a] = static_cast<u64>(std::max<std::int64_t>(lo, 0));
+              hi3[a] = static_cast<u64>(std::min<std::int64_t>(hi, static_cast<std::int64_t>(lv.dims[a])));
+            }
+            for (u32 c = 0; c < h.comps; ++c) {
+              bool seen = false, all_equal = true;
+              u64 lo = 0, hi = 0, first = 0;
+              bool have_first = false;
+              const u8* first_voxel = nullptr;
+              for (u64 z = lo3[2]; z < hi3[2]; ++z)
+                for (u64 y = lo3[1]; y < hi3[1]; ++y)
+                  for (u64 x = lo3[0]; x < hi3[0]; ++x) {
+                    const u8* vox = levels[k].data() + (x + lv.dims[0] * (y + lv.dims[1] * z)) * vb;
+                    if (!first_voxel) first_voxel = vox;
+                    all_equal = all_equal && std::memcmp(vox, first_voxel, vb) == 0;
+                    const u64 bits = load_bits(vox + c * s, s);
+                    if (!have_first) { first = bits; have_first = true; }
+                    if (is_nan(bits, type)) continue;
+                    if (!seen) { lo = hi = bits; seen = true; continue; }
+                    if (value_less(bits, lo, type)) lo = bits;
+                    if (value_less(hi, bits, type)) hi = bits;
+                  }
+              if (!seen || all_equal) lo = hi = first;
+              EXPECT_EQ(load_bits(t.records.data() + at_rec + 8 * c, 8), lo)
+                  << "sub-brick " << t.inner[0] << "," << t.inner[1] << "," << t.inner[2] << " g" << t.ghost << " level " << k
+                  << " brick " << bx << "," << by << "," << bz << " min";
+              EXPECT_EQ(load_bits(t.records.data() + at_rec + 8 * (h.comps + c), 8), hi)
+                  << "sub-brick level " << k << " brick " << bx << "," << by << "," << bz << " max";
+            }
+          }
+    }
+  }
 
   // Level 0 is the input, byte for byte.
   ASSERT_EQ(levels[0].size(), volume.size());

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "brickfmt/codec.hpp"
 #include "brickfmt/format.hpp"
@@ -38,6 +39,14 @@ struct BuildProgress {
 // returns kCancelled and leaves no output file).
 using BuildProgressCallback = std::function<bool(const BuildProgress&)>;
 
+// A brick shape other than the stored one whose min/max records are stored at
+// conversion (spec: sub-brick statistics), for rebricked views.
+struct SubBrickShape {
+  Vec3u inner{32, 32, 32};  // ≤ the stored inner size per axis
+  std::uint32_t ghost = 1;
+  bool operator==(const SubBrickShape&) const = default;
+};
+
 struct BuildOptions {
   Vec3u brick_inner{64, 64, 64};  // 1..4096 per axis; need not be cubic or a power of two
   std::uint32_t ghost = 1;        // 0..4
@@ -50,6 +59,7 @@ struct BuildOptions {
   unsigned threads = 0;             // 0 = all hardware threads
   bool fsync = false;               // fsync the file before renaming it into place
   Metadata extra_metadata;          // added to the source's metadata (converter, parameters)
+  std::vector<SubBrickShape> sub_brick_stats;  // min/max tables for these small-brick shapes
   BuildProgressCallback progress;
 };
 

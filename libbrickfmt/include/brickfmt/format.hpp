@@ -21,7 +21,7 @@ namespace brickfmt {
 // The format version this library writes. A reader rejects an unknown major
 // version and accepts any minor version of a major it knows.
 inline constexpr std::uint16_t kFormatVersionMajor = 1;
-inline constexpr std::uint16_t kFormatVersionMinor = 0;
+inline constexpr std::uint16_t kFormatVersionMinor = 1;  // 1.1: index extension sections (sub-brick statistics)
 
 // How coarse levels are made. Pinned numeric IDs, written into files.
 enum class DownsampleFilter : std::uint8_t {
@@ -86,6 +86,21 @@ struct BrickRecord {
   std::array<ScalarBits, 4> max{};
 
   bool is_constant() const { return (flags & kBrickConstant) != 0; }
+};
+
+// Per-component min/max of one brick, in the voxel's own type.
+struct BrickMinMax {
+  std::array<ScalarBits, 4> min{};
+  std::array<ScalarBits, 4> max{};
+};
+
+// The min/max records a native conversion with another brick inner size and
+// ghost width would hold, stored at conversion so that a rebricked view knows
+// its small bricks' statistics without decoding (format 1.1, index section 1).
+struct SubBrickStats {
+  Vec3u inner{0, 0, 0};
+  std::uint32_t ghost = 0;
+  std::vector<std::vector<BrickMinMax>> levels;  // [level][scanline index in the small grid]
 };
 
 // Per level and component: counts of the level's voxels (each voxel once,

@@ -38,6 +38,10 @@ class Reader {
   std::span<const BrickRecord> bricks(std::size_t k) const;
   const BrickRecord& brick(std::size_t k, const Vec3u& pos) const;
   const LevelHistogram& histogram(std::size_t k, std::uint32_t component) const;
+  // Sub-brick statistics tables stored at conversion (format 1.1; may be empty).
+  std::span<const SubBrickStats> sub_brick_stats() const;
+  // The table for exactly this inner size and ghost width, or null.
+  const SubBrickStats* find_sub_brick_stats(const Vec3u& inner, std::uint32_t ghost) const;
   std::uint64_t file_bytes() const;
   std::uint64_t payload_offset() const;
 

@@ -34,8 +34,11 @@ constexpr std::uint64_t kSlack = 24ull << 20;
 
 }  // namespace
 
-std::uint64_t ring_capacity(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost) {
-  return std::min<std::uint64_t>(std::max<std::uint64_t>(brick_inner[2] + 2 * ghost, 2), level_dims[2]);
+std::uint64_t ring_capacity(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost,
+                            const std::vector<SubBrickShape>& sub_bricks) {
+  std::uint64_t planes = std::max<std::uint64_t>(brick_inner[2] + 2 * ghost, 2);
+  for (const SubBrickShape& s : sub_bricks) planes = std::max<std::uint64_t>(planes, s.inner[2] + 2 * s.ghost);
+  return std::min<std::uint64_t>(planes, level_dims[2]);
 }
 
 Result<BuildPlan> resolve_build_plan(const VolumeDesc& volume, const BuildOptions& o) {
@@ -89,6 +92,16 @@ Result<BuildPlan> resolve_build_plan(const VolumeDesc& volume, const BuildOption
   plan.encode.codec = d.codec;
   plan.encode.shuffle = o.shuffle;
 
+  for (const SubBrickShape& s : o.sub_brick_stats) {
+    BRICKFMT_RETURN_IF_ERROR(validate_brick_shape(s.inner, s.ghost));
+    for (int a = 0; a < 3; ++a) {
+      if (s.inner[a] > o.brick_inner[a]) {
+        return invalid_argument("sub-brick size " + std::to_string(s.inner[a]) + " is larger than the brick size " +
+                                std::to_string(o.brick_inner[a]));
+      }
+    }
+    if (std::find(plan.sub_bricks.begin(), plan.sub_bricks.end(), s) == plan.sub_bricks.end()) plan.sub_bricks.push_back(s);
+  }
   for (const LevelGeometry& lv : d.levels) {
     plan.level_first_record.push_back(plan.record_count);
     plan.record_count += product(lv.brick_grid);
@@ -114,7 +127,10 @@ std::uint64_t estimate_build_memory(const VolumeDesc& volume, const BuildOptions
   std::uint64_t bytes = 0, records = 0;
   for (std::size_t k = 0; k < levels.size(); ++k) {
     const LevelGeometry& lv = levels[k];
-    bytes += ring_capacity(lv.dims, o.brick_inner, o.ghost) * lv.dims[0] * lv.dims[1] * vb;
+    bytes += ring_capacity(lv.dims, o.brick_inner, o.ghost, o.sub_brick_stats) * lv.dims[0] * lv.dims[1] * vb;
+    for (const SubBrickShape& s : o.sub_brick_stats) {
+      bytes += product(brick_grid_for(lv.dims, s.inner)) * (sizeof(BrickMinMax) + 16 * volume.components);
+    }
     if (k + 1 < levels.size() && o.filter == DownsampleFilter::kMean) {
       bytes += levels[k + 1].dims[0] * levels[k + 1].dims[1] * volume.components * wide_size(volume.type);
     }

@@ -18,6 +18,7 @@ struct BuildPlan {
   unsigned threads = 1;
   std::uint64_t memory_budget = 0;
   std::uint64_t working_bytes = 0;  // fixed buffers; staging gets the rest of the budget
+  std::vector<SubBrickShape> sub_bricks;  // validated, without duplicates
 };
 
 // Errors: kInvalidArgument.
@@ -25,6 +26,8 @@ Result<BuildPlan> resolve_build_plan(const VolumeDesc& volume, const BuildOption
 
 // Slots in a level's plane window: the z extent of a brick with ghosts, at
 // least 2 (the non-mean filters read the previous plane from it), at most nz.
-std::uint64_t ring_capacity(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost);
+// Also holds the z extent of every sub-brick shape whose statistics are computed.
+std::uint64_t ring_capacity(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost,
+                            const std::vector<SubBrickShape>& sub_bricks);
 
 }  // namespace brickfmt::detail

@@ -46,6 +46,7 @@ Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, 
   index.records = std::move(cascade->records);
   index.level_first_record = plan.level_first_record;
   index.histograms = std::move(cascade->histograms);
+  index.sub_brick_stats = std::move(cascade->sub_brick_stats);
   if (options.progress) {
     BuildProgress p;
     p.slices_done = p.slices_total = plan.desc.volume.dims[2];

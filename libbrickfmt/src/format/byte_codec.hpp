@@ -19,8 +19,9 @@ class ByteWriter {
  public:
   template <class T>
   void put(T v) {
-    const auto* p = reinterpret_cast<const std::byte*>(&v);
-    bytes_.insert(bytes_.end(), p, p + sizeof(T));
+    const std::size_t n = bytes_.size();
+    bytes_.resize(n + sizeof(T));
+    std::memcpy(bytes_.data() + n, &v, sizeof(T));
   }
   void put_bytes(std::span<const std::byte> b) { bytes_.insert(bytes_.end(), b.begin(), b.end()); }
   void put_string(const std::string& s) {
@@ -50,6 +51,12 @@ class ByteReader {
     std::uint32_t n = 0;
     if (!get(&n) || n > max_len || bytes_.size() - pos_ < n) return false;
     s->assign(reinterpret_cast<const char*>(bytes_.data() + pos_), n);
+    pos_ += n;
+    return true;
+  }
+  bool get_span(std::span<const std::byte>* out, std::size_t n) {
+    if (bytes_.size() - pos_ < n) return false;
+    *out = bytes_.subspan(pos_, n);
     pos_ += n;
     return true;
   }

@@ -161,6 +161,23 @@ std::vector<std::byte> encode_index(const IndexContents& index) {
     w.put_string(key);
     w.put_string(value);
   }
+  // Extension sections (1.1): count, then {tag, reserved, length, payload}.
+  w.put<std::uint32_t>(static_cast<std::uint32_t>(index.sub_brick_stats.size()));
+  for (const SubBrickStats& t : index.sub_brick_stats) {
+    ByteWriter p;
+    for (auto x : t.inner) p.put<std::uint32_t>(static_cast<std::uint32_t>(x));
+    p.put<std::uint32_t>(t.ghost);
+    for (const auto& level : t.levels) {
+      for (const BrickMinMax& m : level) {
+        for (std::uint32_t c = 0; c < v.components; ++c) p.put_bytes(std::as_bytes(std::span(m.min[c].bytes)));
+        for (std::uint32_t c = 0; c < v.components; ++c) p.put_bytes(std::as_bytes(std::span(m.max[c].bytes)));
+      }
+    }
+    w.put<std::uint32_t>(kSectionSubBrickStats);
+    w.put<std::uint32_t>(0);
+    w.put<std::uint64_t>(p.size());
+    w.put_bytes(p.bytes());
+  }
   return std::move(w.bytes());
 }
 
@@ -329,6 +346,58 @@ Status decode_records(ByteReader& r, IndexContents& out, const Superblock& sb) {
   return Status::ok();
 }
 
+Status decode_sub_brick_stats(std::span<const std::byte> payload, IndexContents& out, std::size_t at_pos) {
+  const FileDescription& d = out.desc;
+  ByteReader r(payload);
+  SubBrickStats t;
+  std::uint32_t inner[3] = {0, 0, 0};
+  if (!r.get(&inner[0]) || !r.get(&inner[1]) || !r.get(&inner[2]) || !r.get(&t.ghost)) {
+    return corrupt("sub-brick statistics section too short" + at(at_pos));
+  }
+  for (int a = 0; a < 3; ++a) {
+    if (inner[a] < 1 || inner[a] > d.brick_inner[a]) return corrupt("sub-brick size is not 1..the stored brick size" + at(at_pos));
+    t.inner[a] = inner[a];
+  }
+  if (t.ghost > kMaxGhost) return corrupt("sub-brick ghost width above 4" + at(at_pos));
+  const std::size_t rec = 16 * std::size_t{d.volume.components};
+  const std::size_t scalar = voxel_type_size(d.volume.type);
+  for (const LevelGeometry& lv : d.levels) {
+    const std::uint64_t n = product(brick_grid_for(lv.dims, t.inner));
+    if (r.remaining() / rec < n) return corrupt("sub-brick statistics section shorter than its grids" + at(at_pos));
+    std::vector<BrickMinMax> level(n);
+    for (BrickMinMax& m : level) {
+      for (std::uint32_t c = 0; c < d.volume.components; ++c) for (auto& x : m.min[c].bytes) r.get(&x);
+      for (std::uint32_t c = 0; c < d.volume.components; ++c) for (auto& x : m.max[c].bytes) r.get(&x);
+      for (std::uint32_t c = 0; c < d.volume.components; ++c)
+        for (std::size_t j = scalar; j < 8; ++j)
+          if (m.min[c].bytes[j] != 0 || m.max[c].bytes[j] != 0) return corrupt("sub-brick min/max padding is not zero" + at(at_pos));
+    }
+    t.levels.push_back(std::move(level));
+  }
+  if (r.remaining() != 0) return corrupt("sub-brick statistics section longer than its grids" + at(at_pos));
+  out.sub_brick_stats.push_back(std::move(t));
+  return Status::ok();
+}
+
+// Format ≥ 1.1: extension sections; unknown tags are skipped (their length is checked).
+Status decode_sections(ByteReader& r, IndexContents& out) {
+  std::uint32_t count = 0;
+  if (!r.get(&count) || count > r.remaining() / 16) return corrupt("extension section count is impossible" + at(r.pos()));
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const std::size_t pos = r.pos();
+    std::uint32_t tag = 0, reserved = 0;
+    std::uint64_t length = 0;
+    if (!r.get(&tag) || !r.get(&reserved) || !r.get(&length) || length > r.remaining()) {
+      return corrupt("extension section " + std::to_string(i) + " is truncated" + at(pos));
+    }
+    if (reserved != 0) return corrupt("extension section reserved field is not zero" + at(pos));
+    std::span<const std::byte> payload;
+    r.get_span(&payload, static_cast<std::size_t>(length));
+    if (tag == kSectionSubBrickStats) BRICKFMT_RETURN_IF_ERROR(decode_sub_brick_stats(payload, out, pos));
+  }
+  return Status::ok();
+}
+
 Status decode_histograms_and_metadata(ByteReader& r, IndexContents& out) {
   const FileDescription& d = out.desc;
   const std::uint32_t bins = histogram_bin_count(d.volume.type);
@@ -356,6 +425,7 @@ Status decode_histograms_and_metadata(ByteReader& r, IndexContents& out) {
     }
     out.desc.volume.metadata.emplace_back(std::move(key), std::move(value));
   }
+  if (out.desc.version_minor >= 1) BRICKFMT_RETURN_IF_ERROR(decode_sections(r, out));
   if (r.remaining() != 0) return corrupt(std::to_string(r.remaining()) + " unexpected bytes after the metadata" + at(r.pos()));
   return Status::ok();
 }

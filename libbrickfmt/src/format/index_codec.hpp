@@ -37,7 +37,11 @@ struct IndexContents {
   std::vector<BrickRecord> records;                    // level 0 first; scanline within a level
   std::vector<std::uint64_t> level_first_record;       // one per level
   std::vector<std::vector<LevelHistogram>> histograms; // [level][component]
+  std::vector<SubBrickStats> sub_brick_stats;          // index section 1 (format ≥ 1.1)
 };
+
+// Extension sections after the metadata (format ≥ 1.1): pinned tags.
+inline constexpr std::uint32_t kSectionSubBrickStats = 1;
 
 inline std::size_t record_bytes(std::uint32_t components) { return 32 + 16 * std::size_t{components}; }
 

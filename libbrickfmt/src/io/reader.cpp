@@ -51,6 +51,15 @@ Result<Reader> Reader::open(std::unique_ptr<RandomAccessFile> file) {
 const FileDescription& Reader::description() const { return impl_->index.desc; }
 std::size_t Reader::level_count() const { return impl_->index.desc.levels.size(); }
 const LevelGeometry& Reader::level(std::size_t k) const { return impl_->index.desc.levels.at(k); }
+std::span<const SubBrickStats> Reader::sub_brick_stats() const { return impl_->index.sub_brick_stats; }
+
+const SubBrickStats* Reader::find_sub_brick_stats(const Vec3u& inner, std::uint32_t ghost) const {
+  for (const SubBrickStats& s : impl_->index.sub_brick_stats) {
+    if (s.inner == inner && s.ghost == ghost) return &s;
+  }
+  return nullptr;
+}
+
 std::uint64_t Reader::file_bytes() const { return impl_->superblock.file_bytes; }
 std::uint64_t Reader::payload_offset() const { return impl_->superblock.payload_offset; }
 
