@@ -34,11 +34,8 @@ constexpr std::uint64_t kSlack = 24ull << 20;
 
 }  // namespace
 
-std::uint64_t ring_capacity(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost,
-                            const std::vector<SubBrickShape>& sub_bricks) {
-  std::uint64_t planes = std::max<std::uint64_t>(brick_inner[2] + 2 * ghost, 2);
-  for (const SubBrickShape& s : sub_bricks) planes = std::max<std::uint64_t>(planes, s.inner[2] + 2 * s.ghost);
-  return std::min<std::uint64_t>(planes, level_dims[2]);
+std::uint64_t ring_capacity(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost) {
+  return std::min<std::uint64_t>(std::max<std::uint64_t>(brick_inner[2] + 2 * ghost, 2), level_dims[2]);
 }
 
 Result<BuildPlan> resolve_build_plan(const VolumeDesc& volume, const BuildOptions& o) {
@@ -127,9 +124,12 @@ std::uint64_t estimate_build_memory(const VolumeDesc& volume, const BuildOptions
   std::uint64_t bytes = 0, records = 0;
   for (std::size_t k = 0; k < levels.size(); ++k) {
     const LevelGeometry& lv = levels[k];
-    bytes += ring_capacity(lv.dims, o.brick_inner, o.ghost, o.sub_brick_stats) * lv.dims[0] * lv.dims[1] * vb;
+    bytes += ring_capacity(lv.dims, o.brick_inner, o.ghost) * lv.dims[0] * lv.dims[1] * vb;
     for (const SubBrickShape& s : o.sub_brick_stats) {
-      bytes += product(brick_grid_for(lv.dims, s.inner)) * (sizeof(BrickMinMax) + 16 * volume.components);
+      // The table, row partials (ny × columns) and a few rows of accumulators.
+      const Vec3u g = brick_grid_for(lv.dims, s.inner);
+      bytes += product(g) * (sizeof(BrickMinMax) + 16 * volume.components);
+      bytes += (lv.dims[1] * g[0] + 16 * g[0] * g[1]) * volume.components * 2 * voxel_type_size(volume.type);
     }
     if (k + 1 < levels.size() && o.filter == DownsampleFilter::kMean) {
       bytes += levels[k + 1].dims[0] * levels[k + 1].dims[1] * volume.components * wide_size(volume.type);

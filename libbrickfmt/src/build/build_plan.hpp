@@ -26,8 +26,6 @@ Result<BuildPlan> resolve_build_plan(const VolumeDesc& volume, const BuildOption
 
 // Slots in a level's plane window: the z extent of a brick with ghosts, at
 // least 2 (the non-mean filters read the previous plane from it), at most nz.
-// Also holds the z extent of every sub-brick shape whose statistics are computed.
-std::uint64_t ring_capacity(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost,
-                            const std::vector<SubBrickShape>& sub_bricks);
+std::uint64_t ring_capacity(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost);
 
 }  // namespace brickfmt::detail

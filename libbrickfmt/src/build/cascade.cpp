@@ -11,6 +11,7 @@
 
 #include "build/downsample_filters.hpp"
 #include "build/plane_ring.hpp"
+#include "build/sub_brick_stats.hpp"
 #include "build/wide_sum.hpp"
 #include "format/scalar_traits.hpp"
 
@@ -46,7 +47,7 @@ class Cascade {
     std::vector<W> pending;  // mean: the next level's plane of footprint sums, being accumulated
     std::vector<std::uint64_t> histogram;  // [component][bin]
     std::vector<std::uint64_t> nan_counts;
-    std::vector<std::uint64_t> next_small_row;  // per sub-brick shape
+    std::vector<SubBrickAccumulator<T>> sub_bricks;  // one per plan.sub_bricks
   };
 
  public:
@@ -59,7 +60,7 @@ class Cascade {
       Level& L = levels_[k];
       L.geom = levels[k];
       const std::size_t plane_voxels = L.geom.dims[0] * L.geom.dims[1];
-      L.ring = PlaneRing(ring_capacity(L.geom.dims, plan.desc.brick_inner, plan.desc.ghost, plan.sub_bricks),
+      L.ring = PlaneRing(ring_capacity(L.geom.dims, plan.desc.brick_inner, plan.desc.ghost),
                          plane_voxels * comps_ * sizeof(T));
       L.histogram.assign(std::size_t{comps_} * bins_, 0);
       L.nan_counts.assign(comps_, 0);
@@ -78,7 +79,12 @@ class Cascade {
       for (const LevelGeometry& lv : levels) t.levels.emplace_back(product(brick_grid_for(lv.dims, s.inner)));
       result_.sub_brick_stats.push_back(std::move(t));
     }
-    for (Level& L : levels_) L.next_small_row.assign(plan.sub_bricks.size(), 0);
+    for (std::size_t k = 0; k < levels_.size(); ++k) {
+      for (std::size_t i = 0; i < plan.sub_bricks.size(); ++i) {
+        levels_[k].sub_bricks.emplace_back(levels_[k].geom.dims, plan.sub_bricks[i], comps_,
+                                           &result_.sub_brick_stats[i].levels[k]);
+      }
+    }
   }
 
   Result<CascadeResult> run() {
@@ -106,7 +112,7 @@ class Cascade {
   // (mean filter, k ≥ 1), else null.
   Status push_plane(std::size_t k, std::uint64_t z, const W* wide) {
     BRICKFMT_RETURN_IF_ERROR(cut_ready_rows(k, z));
-    for (std::size_t i = 0; i < plan_.sub_bricks.size(); ++i) small_brick_stats(k, z, i);
+    for (auto& acc : levels_[k].sub_bricks) acc.add_plane(reinterpret_cast<const T*>(levels_[k].ring.plane(z)), z);
     if (k + 1 < levels_.size()) return downsample(k, z, wide);
     return Status::ok();
   }
@@ -156,62 +162,6 @@ class Cascade {
     for (EncodeScratch& s : scratch_) merge_histogram(L, s);
     for (std::uint64_t i = 0; i < row_bricks; ++i) stored_bytes_ += result_.records[first + i].stored_bytes;
     return Status::ok();
-  }
-
-  // Min/max of every small brick (shape i) whose planes, ghosts included, are all
-  // in the window by plane z: over the part of its stored box inside the level,
-  // which is what a native conversion at that shape records (clamped ghosts only
-  // repeat voxels of that part, and in the same first-occurrence order).
-  void small_brick_stats(std::size_t k, std::uint64_t z, std::size_t i) {
-    Level& L = levels_[k];
-    const SubBrickShape& s = plan_.sub_bricks[i];
-    const Vec3u grid = brick_grid_for(L.geom.dims, s.inner);
-    const Vec3u& dims = L.geom.dims;
-    const std::uint32_t comps = comps_;
-    auto& out = result_.sub_brick_stats[i].levels[k];
-    while (L.next_small_row[i] < grid[2]) {
-      const std::uint64_t row = L.next_small_row[i];
-      const std::uint64_t last = std::min(std::min((row + 1) * s.inner[2], dims[2]) - 1 + s.ghost, dims[2] - 1);
-      if (last > z) break;
-      tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, grid[0] * grid[1], 4), [&](const auto& r) {
-        for (std::uint64_t b = r.begin(); b != r.end(); ++b) {
-          const Box in = brick_inner_box(dims, s.inner, {b % grid[0], b / grid[0], row});
-          Box reg;
-          for (int a = 0; a < 3; ++a) {
-            reg.lo[a] = in.lo[a] >= s.ghost ? in.lo[a] - s.ghost : 0;
-            reg.hi[a] = std::min(in.hi[a] + s.ghost, dims[a]);
-          }
-          BrickMinMax& m = out[row * grid[0] * grid[1] + b];
-          for (std::uint32_t c = 0; c < comps; ++c) {
-            T lo, hi;
-            if constexpr (std::is_floating_point_v<T>) {
-              lo = std::numeric_limits<T>::infinity();
-              hi = -std::numeric_limits<T>::infinity();
-            } else {
-              lo = std::numeric_limits<T>::max();
-              hi = std::numeric_limits<T>::lowest();
-            }
-            for (std::uint64_t zz = reg.lo[2]; zz < reg.hi[2]; ++zz) {
-              const T* plane = reinterpret_cast<const T*>(L.ring.plane(zz));
-              for (std::uint64_t yy = reg.lo[1]; yy < reg.hi[1]; ++yy) {
-                const T* v = plane + (yy * dims[0]) * comps + c;
-                for (std::uint64_t xx = reg.lo[0]; xx < reg.hi[0]; ++xx) {
-                  const T x = v[xx * comps];
-                  lo = x < lo ? x : lo;  // strict: NaN never wins, the earliest of equals stays
-                  hi = x > hi ? x : hi;
-                }
-              }
-            }
-            if (lo > hi) {  // only NaNs: the first voxel, as a native brick record keeps it
-              lo = hi = reinterpret_cast<const T*>(L.ring.plane(reg.lo[2]))[(reg.lo[1] * dims[0] + reg.lo[0]) * comps + c];
-            }
-            m.min[c] = ScalarBits::of(lo);
-            m.max[c] = ScalarBits::of(hi);
-          }
-        }
-      });
-      ++L.next_small_row[i];
-    }
   }
 
   EncodeScratch& local_scratch() {
