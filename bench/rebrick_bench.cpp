@@ -99,7 +99,7 @@ void BM_ServeNative(benchmark::State& state) {
   state.counters["bricks_per_s"] = benchmark::Counter(static_cast<double>(bricks), benchmark::Counter::kIsRate);
 }
 
-// A rotation sequence through a 64 MiB frame-aware cache: what the disk and the
+// A rotation sequence through an 8 MiB frame-aware cache (a quarter of the volume): what the disk and the
 // decoder do for served bricks of `served` from stored bricks of `stored`
 // (stored == served: the native case).
 void BM_RotationSequence(benchmark::State& state) {
@@ -110,7 +110,7 @@ void BM_RotationSequence(benchmark::State& state) {
   CacheCounters total;
   std::uint64_t served_bricks = 0;
   for (auto _ : state) {
-    BrickCache cache(*reader, 64ull << 20, CachePolicy::kFrameAware);
+    BrickCache cache(*reader, 8ull << 20, CachePolicy::kFrameAware);
     auto view = RebrickedView::create(cache, {served, served, served}, 1);
     std::vector<std::byte> buf;
     for (int f = 0; f < 36; ++f) {

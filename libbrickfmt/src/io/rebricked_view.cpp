@@ -120,6 +120,8 @@ Status RebrickedView::read_brick(std::size_t k, const Vec3u& pos, std::span<std:
   if (!with_ghosts) return gather(k, brick_inner_box(lv.dims, inner_, pos), out.data());
   const Box region = clamped_region(lv.dims, inner_, ghost_, pos);
   const Vec3u rext = region.extent();
+  // Interior bricks need no clamping: gather straight into the caller's buffer.
+  if (rext == brick_dims(k, pos, true)) return gather(k, region, out.data());
   thread_local std::vector<std::byte> buf;
   buf.resize(region.voxels() * vb);
   BRICKFMT_RETURN_IF_ERROR(gather(k, region, buf.data()));
@@ -133,10 +135,12 @@ Status RebrickedView::read_brick(std::size_t k, const Vec3u& pos, std::span<std:
     for (std::uint64_t y = 0; y < sd[1]; ++y) {
       const std::uint64_t yy = clamp_to(static_cast<std::int64_t>(in.lo[1] + y) - g, lv.dims[1]) - region.lo[1];
       const std::byte* row = buf.data() + (zz * rext[1] + yy) * rext[0] * vb;
-      for (std::uint64_t x = 0; x < sd[0]; ++x, dst += vb) {
-        const std::uint64_t xx = clamp_to(static_cast<std::int64_t>(in.lo[0] + x) - g, lv.dims[0]) - region.lo[0];
-        std::memcpy(dst, row + xx * vb, vb);
-      }
+      // Left ghosts replicate the first voxel, the middle is one copy, right ghosts the last.
+      const std::uint64_t left = region.lo[0] + g - in.lo[0];
+      for (std::uint64_t x = 0; x < left; ++x, dst += vb) std::memcpy(dst, row, vb);
+      std::memcpy(dst, row, rext[0] * vb);
+      dst += rext[0] * vb;
+      for (std::uint64_t x = left + rext[0]; x < sd[0]; ++x, dst += vb) std::memcpy(dst, row + (rext[0] - 1) * vb, vb);
     }
   }
   return Status::ok();
