@@ -10,6 +10,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   lz4 zstd time
   teem-apps python3-nibabel mricron-data   # other software's writers and real MRI data, for the tests
+  libnetcdf-dev libhdf5-dev libopenimageio-dev          # netCDF, HDF5 and image-stack importers
+  netcdf-bin hdf5-tools openimageio-tools              # their own tools (ncgen, h5import, oiiotool), for the tests
+  libgdcm-dev libgdcm-tools python3-pydicom   # DICOM importer; gdcmconv/gdcmraw and pydicom's real DICOM files, for the tests
 )
 
 missing=()

@@ -4,6 +4,31 @@ file(GLOB BRICK_IMPORTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/i
 add_library(brick_importers STATIC ${BRICK_IMPORTER_SOURCES})
 target_include_directories(brick_importers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(brick_importers PUBLIC brickfmt PRIVATE ZLIB::ZLIB)
+# Scientific and image formats, read through their reference libraries.
+find_package(HDF5 REQUIRED COMPONENTS C)
+pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET GLOBAL netcdf)
+find_package(OpenImageIO REQUIRED)
+# Debian 12's OpenImageIO config names /usr/include/opencv4 even when OpenCV is
+# not installed, which CMake rejects; keep only the include directories that exist.
+foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+  get_target_property(oiio_dirs OpenImageIO::OpenImageIO ${prop})
+  if(oiio_dirs)
+    set(oiio_kept "")
+    foreach(d IN LISTS oiio_dirs)
+      if(EXISTS "${d}" OR d MATCHES "^\\$<")
+        list(APPEND oiio_kept "${d}")
+      endif()
+    endforeach()
+    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${oiio_kept}")
+  endif()
+endforeach()
+# Global, so the tests can write their fixtures with the same libraries.
+set_target_properties(hdf5::hdf5 OpenImageIO::OpenImageIO PROPERTIES IMPORTED_GLOBAL TRUE)
+target_link_libraries(brick_importers PRIVATE hdf5::hdf5 PkgConfig::NETCDF OpenImageIO::OpenImageIO)
+# DICOM series through GDCM (Debian libgdcm-dev): headers, and the codecs of
+# the compressed transfer syntaxes (JPEG, JPEG-LS, JPEG 2000, RLE).
+find_package(GDCM REQUIRED)
+target_link_libraries(brick_importers PRIVATE gdcmMSFF gdcmDSED gdcmCommon)
 target_compile_options(brick_importers PRIVATE ${BRICKFMT_WARNINGS})
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)

@@ -17,7 +17,12 @@ namespace {
 using namespace brickcli;
 
 struct Args {
+  std::vector<std::string> inputs;  // one file, or an image stack's slices
   std::string input, output, format;
+  std::string variable, dataset;
+  std::int64_t time = -1;
+  bool rescale = false;
+  std::string series;  // DICOM: Series Instance UID or N in the listing
   std::string dims, type, endian, spacing;
   std::uint32_t components = 0;
   std::uint64_t offset = 0;
@@ -26,6 +31,7 @@ struct Args {
   std::uint32_t ghost = 1;
   std::uint64_t seed = 0;
   std::string memory;
+  std::string sub_brick_stats = "auto";
   unsigned threads = 0;
   bool quiet = false, json = false, fsync = false, keep_phi = false;
 };
@@ -54,11 +60,28 @@ int main(int argc, char** argv) {
                          "Examples:\n"
                          "  brick-convert ct.nrrd -o ct.brick\n"
                          "  brick-convert scan.raw --dims 512,512,300 --type u16 --spacing 0.7,0.7,1.25 -o scan.brick\n"
-                         "  brick-convert synth:mandelbulb:1024x1024x1024:u16 -o bulb.brick --codec zstd:1 --memory 512MiB\n\n") +
+                         "  brick-convert synth:mandelbulb:1024x1024x1024:u16 -o bulb.brick --codec zstd:1 --memory 512MiB\n"
+                         "  brick-convert /path/to/series/ -o ct.brick --series 2\n\n") +
              kExitCodeHelp);
-  app.add_option("input", a.input, "input file, or synth:NAME:XxYxZ[:TYPE] (mandelbulb, sphere, ramp, noise, ct)")->required();
+  app.add_option("input", a.inputs,
+                 "input file, or synth:NAME:XxYxZ[:TYPE] (mandelbulb, sphere, ramp, noise, ct); for an image\n"
+                 "stack: a directory, a quoted glob ('slices/*.png') or several image files; for DICOM: a\n"
+                 "directory, a file, or several files")
+      ->required();
   app.add_option("-o,--output", a.output, "output .brick file (written atomically)")->required();
-  app.add_option("--format", a.format, "input format: raw, nrrd, metaimage, nifti, synthetic (default: detected)");
+  app.add_option("--format", a.format,
+                 "input format: raw, nrrd, metaimage, nifti, netcdf, hdf5, dicom, imagestack, synthetic (default: detected)");
+  auto* sci = app.add_option_group("netCDF and HDF5 input");
+  sci->add_option("--variable", a.variable, "netCDF variable to convert (default: the only 3-D one)");
+  sci->add_option("--dataset", a.dataset, "HDF5 dataset path, e.g. /group/volume (default: the only 3-D one)");
+  sci->add_option("--time", a.time, "netCDF: time step (index) of a 4-D variable")->check(CLI::NonNegativeNumber);
+  sci->add_flag("--rescale", a.rescale,
+                "netCDF: apply scale_factor/add_offset, storing float32/float64; DICOM: store stored x slope +\n"
+                "intercept (e.g. HU) in the smallest type that holds every such value exactly (default: record them)");
+  auto* dicom = app.add_option_group("DICOM input", "a directory (searched recursively), a file, or several files");
+  dicom->add_option("--series", a.series,
+                    "the series to convert: its Series Instance UID, or N as listed when the input holds several\n"
+                    "(default: the largest; the choice is printed as a warning)");
   auto* raw = app.add_option_group("raw input", "for headerless input (and overriding headers)");
   raw->add_option("--dims", a.dims, "X,Y,Z voxels");
   raw->add_option("--type", a.type, "u8 i8 u16 i16 u32 i32 u64 i64 f32 f64 (or uint16, float32, ...)");
@@ -73,6 +96,9 @@ int main(int argc, char** argv) {
   app.add_option("--layout", a.layout, "brick order on disk: scanline|morton|hilbert|random (default hilbert)");
   app.add_option("--seed", a.seed, "seed for --layout random (default 0)");
   app.add_option("--filter", a.filter, "downsampling: mean|median|min|max|mode|nearest (default mean, exact)");
+  app.add_option("--sub-brick-stats", a.sub_brick_stats,
+                 "store min/max of smaller bricks for rebricked views: none, auto (32^3 with this file's ghost when the\n"
+                 "brick is larger), or a list like 16,32 or 16:2,32 (size[:ghost], ghost defaults to --ghost)");
   app.add_option("--memory", a.memory, "memory budget, e.g. 512MiB, 2GiB (default: min(2 GiB, RAM/4))");
   app.add_option("--threads", a.threads, "worker threads (default: all cores)");
   app.add_flag("--keep-phi", a.keep_phi, "keep header text that may identify a patient (names, IDs, dates, descriptions, file name)");
@@ -88,6 +114,13 @@ int main(int argc, char** argv) {
   }
 
   brickconv::ImportOptions io;
+  a.input = a.inputs.front();
+  io.more_inputs.assign(a.inputs.begin() + 1, a.inputs.end());
+  if (!a.variable.empty()) io.variable = a.variable;
+  if (!a.dataset.empty()) io.dataset = a.dataset;
+  if (a.time >= 0) io.time_index = static_cast<std::uint64_t>(a.time);
+  io.rescale = a.rescale;
+  io.series = a.series;
   if (!a.dims.empty()) {
     io.dims = parse_vec3u(a.dims, false);
     if (!io.dims) return usage_error("--dims must be X,Y,Z, got '" + a.dims + "'");
@@ -134,10 +167,38 @@ int main(int argc, char** argv) {
   }
   opt.threads = a.threads;
   opt.fsync = a.fsync;
+  if (a.sub_brick_stats == "auto") {
+    // Measured on 1 GiB of CT-like u16 with lz4 on one thread: one 32^3 table costs
+    // ~7% CPU (0.2 s of 2.8 s user) and 0.06% of the file (16,32: ~40% CPU), and lets
+    // a renderer skip empty space at 32^3 granularity without decoding.
+    if (opt.brick_inner[0] > 32 || opt.brick_inner[1] > 32 || opt.brick_inner[2] > 32) {
+      brickfmt::SubBrickShape s;
+      for (int i = 0; i < 3; ++i) s.inner[i] = std::min<std::uint64_t>(32, opt.brick_inner[i]);
+      s.ghost = opt.ghost;
+      opt.sub_brick_stats.push_back(s);
+    }
+  } else if (a.sub_brick_stats != "none") {
+    std::string list = a.sub_brick_stats + ",";
+    for (std::size_t start = 0, comma; (comma = list.find(',', start)) != std::string::npos; start = comma + 1) {
+      const std::string item = list.substr(start, comma - start);
+      const std::size_t colon = item.find(':');
+      const std::string size = item.substr(0, colon);
+      const std::string ghost = colon == std::string::npos ? "" : item.substr(colon + 1);
+      auto n = parse_size(size);
+      auto g = ghost.empty() ? std::optional<std::uint64_t>(opt.ghost) : parse_size(ghost);
+      if (size.empty() || !n || *n == 0 || !g || size.find_first_not_of("0123456789") != std::string::npos ||
+          ghost.find_first_not_of("0123456789") != std::string::npos) {
+        return usage_error("--sub-brick-stats wants none, auto or sizes like 16,32 or 16:2, got '" + a.sub_brick_stats + "'");
+      }
+      opt.sub_brick_stats.push_back({{*n, *n, *n}, static_cast<std::uint32_t>(*g)});
+    }
+  }
 
   auto input = brickconv::open_volume(a.input, a.format, io);
   if (!input) return fail(input.status());
   brickconv::VolumeInput& importer = **input;
+  const std::vector<std::string> warnings = importer.warnings();
+  for (const auto& w : warnings) std::fprintf(stderr, "brick-convert: warning: %s\n", w.c_str());
   brickconv::PrivacyFilteredSource filtered(importer);
   brickfmt::SlabSource& src = a.keep_phi ? static_cast<brickfmt::SlabSource&>(importer) : filtered;
   const brickfmt::VolumeDesc& desc = src.describe();
@@ -194,6 +255,7 @@ int main(int argc, char** argv) {
     j["working_bytes"] = r.working_bytes;
     j["staged_in_memory_bytes"] = r.staged_in_memory;
     j["spilled_bytes"] = r.spilled_bytes;
+    j["warnings"] = warnings;
     std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   } else if (!a.quiet) {
     std::fprintf(stderr, "wrote %s: %s (ratio %.2f), %zu levels, %llu bricks (%llu constant), %.2f s, %.0f MB/s; staged %s in memory, %s spilled\n",

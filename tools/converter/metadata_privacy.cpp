@@ -17,6 +17,31 @@ bool may_identify_patient(const std::string& key) {
   for (auto p : kPrefixes) {
     if (k.rfind(p, 0) == 0) return true;
   }
+  // Attributes copied wholesale from netCDF, HDF5 and image files: free text
+  // (titles, histories, descriptions, artists). The facts the importers need
+  // (units, fill values, packing, spacing) are recorded under their own keys.
+  static constexpr std::array<std::string_view, 4> kUserFields = {"netcdf.attr.", "netcdf.global.", "hdf5.attr.",
+                                                                  "image.attr."};
+  for (auto p : kUserFields) {
+    if (k.rfind(p, 0) == 0) return true;
+  }
+  // DICOM attributes ("dicom.<Keyword>") are withheld unless known to be
+  // technical: UIDs, times, device and protocol names identify as well as names do.
+  if (k.rfind("dicom.", 0) == 0) {
+    static constexpr std::array<std::string_view, 38> kTechnical = {
+        "modality",        "sopclassuid",          "transfersyntaxuid",     "transfer_syntax",
+        "imagetype",       "seriesnumber",         "photometricinterpretation", "samplesperpixel",
+        "rows",            "columns",              "bitsallocated",         "bitsstored",
+        "highbit",         "pixelrepresentation",  "planarconfiguration",   "numberofframes",
+        "windowcenter",    "windowwidth",          "lossyimagecompression", "lossyimagecompressionratio",
+        "slicethickness",  "spacingbetweenslices", "kvp",                   "convolutionkernel",
+        "magneticfieldstrength", "repetitiontime", "echotime",              "doseunits",
+        "imageorientationpatient", "pixelspacing", "rescaleslope",          "rescaleintercept",
+        "rescaletype",     "series_selected",      "slices",                "files",
+        "frames",          "slice_count"};
+    const std::string_view name = std::string_view(k).substr(6);
+    return std::find(kTechnical.begin(), kTechnical.end(), name) == kTechnical.end();
+  }
   // DICOM tags carried in headers (ITK writes "0010|0010 = Doe^John" into MetaImage files).
   if (k.find('|') != std::string::npos) return true;
   static constexpr std::array<std::string_view, 14> kWords = {"patient", "name", "birth", "physician", "institution",

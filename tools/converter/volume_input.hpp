@@ -10,6 +10,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "brickfmt/slab_source.hpp"
 #include "brickfmt/status.hpp"
@@ -30,12 +31,29 @@ struct ImportOptions {
   // Threads an importer may use inside read_slab (the synthetic generators do);
   // 0 = one per hardware thread.
   std::uint32_t threads = 0;
+  // NetCDF --variable / HDF5 --dataset (default: the only 3-D one in the file),
+  // --time (the step of a 4-D netCDF variable) and --rescale (apply netCDF
+  // scale_factor/add_offset, storing floats; default: record them only).
+  std::optional<std::string> variable;
+  std::optional<std::string> dataset;
+  std::optional<std::uint64_t> time_index;
+  bool rescale = false;
+  // Positional inputs after the first: more slice files of an image stack, or
+  // more files (or directories) of a DICOM collection.
+  std::vector<std::string> more_inputs;
+  // DICOM --series: the Series Instance UID, or the series' number N (1-based)
+  // in the listing the importer gives; empty = the largest series. DICOM also
+  // honours `rescale` (store stored x slope + intercept in the smallest exact type).
+  std::string series;
 };
 
 class VolumeInput : public brickfmt::SlabSource {
  public:
-  // "raw", "nrrd", "metaimage", "nifti", "synthetic".
+  // "raw", "nrrd", "metaimage", "nifti", "synthetic", "netcdf", "hdf5", "imagestack", "dicom".
   virtual std::string_view format_name() const = 0;
+  // What the user should know that is not an error (e.g. a non-uniform axis
+  // stored with its mean spacing); brick-convert prints each line. Default: none.
+  virtual std::vector<std::string> warnings() const { return {}; }
 };
 
 struct ImporterInfo {
