@@ -160,6 +160,17 @@ if [ -r "$ch2" ]; then
   check "verify real MRI" 0 "$inspect" "$work/ch2.brick" --verify -q
   check "exact mean on real MRI" 0 "$inspect" "$work/ch2.brick" --check-levels
   expect_output "check-levels ok" ": OK:"
+  if [ -n "$rebrick" ]; then
+    # Real data through the rebricker: same records and bricks as a native conversion.
+    check "rebrick real MRI" 0 "$rebrick" "$work/ch2.brick" --brick 16 --ghost 2 -q -o "$work/ch2-16.brick"
+    check "native real MRI" 0 "$convert" "$ch2" -q --brick 16 --ghost 2 --codec zstd:3 --sub-brick-stats none -o "$work/ch2-n16.brick"
+    "$inspect" "$work/ch2-16.brick" --bricks --json | grep -E '"(checksum|min|max|level|x|y|z)"' >"$work/c1.txt"
+    "$inspect" "$work/ch2-n16.brick" --bricks --json | grep -E '"(checksum|min|max|level|x|y|z)"' >"$work/c2.txt"
+    if cmp -s "$work/c1.txt" "$work/c2.txt" && [ -s "$work/c1.txt" ]; then passes=$((passes + 1)); else echo "FAIL: rebricked real MRI differs from native"; failures=$((failures + 1)); fi
+    check "rebricked real brick" 0 "$inspect" "$work/ch2.brick" --rebrick 16,2 --extract-brick 0,5,6,4 -o "$work/c1.raw"
+    check "native real brick" 0 "$inspect" "$work/ch2-n16.brick" --extract-brick 0,5,6,4 -o "$work/c2.raw"
+    cmp -s "$work/c1.raw" "$work/c2.raw" && passes=$((passes + 1)) || { echo "FAIL: rebricked real brick differs"; failures=$((failures + 1)); }
+  fi
 else
   echo "note: $ch2 not installed (Debian package mricron-data); real-MRI checks not run"
 fi
