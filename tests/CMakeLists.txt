@@ -8,6 +8,10 @@ target_link_libraries(brickfmt_tests PRIVATE brickfmt brick_importers brickfmt_l
   PkgConfig::LZ4 PkgConfig::ZSTD BZip2::BZip2)
 # The netCDF, HDF5 and image-stack tests write their fixtures with the real libraries.
 target_link_libraries(brickfmt_tests PRIVATE PkgConfig::NETCDF hdf5::hdf5 OpenImageIO::OpenImageIO)
+# The DICOM tests write their series with GDCM, and check brick-convert's privacy filter on them.
+find_package(GDCM REQUIRED)
+target_link_libraries(brickfmt_tests PRIVATE gdcmMSFF gdcmDSED gdcmCommon)
+target_sources(brickfmt_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/converter/metadata_privacy.cpp)
 target_include_directories(brickfmt_tests PRIVATE ${XXHASH_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${PROJECT_SOURCE_DIR}/tools/converter ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(brickfmt_tests PRIVATE ${BRICKFMT_WARNINGS})
 gtest_discover_tests(brickfmt_tests DISCOVERY_TIMEOUT 60)

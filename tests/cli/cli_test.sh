@@ -175,6 +175,81 @@ else
   echo "note: $ch2 not installed (Debian package mricron-data); real-MRI checks not run"
 fi
 
+# netCDF, HDF5 and image stacks, written by the formats' own tools when installed:
+# converted, level 0 identical to what the tools read back; errors exit non-zero
+# and leave no output file.
+no_output() {  # no_output NAME FILE
+  if [ -e "$2" ]; then echo "FAIL: $1: $2 written despite the error"; failures=$((failures + 1)); else passes=$((passes + 1)); fi
+}
+if command -v ncgen >/dev/null && command -v ncdump >/dev/null; then
+  printf 'netcdf t {\ndimensions:\n time = UNLIMITED ; z = 3 ; y = 4 ; x = 5 ;\nvariables:\n float temp(time, z, y, x) ;\n double z(z) ;\n short mask(z, y, x) ;\ndata:\n temp = %s ;\n z = 0, 1, 5 ;\n mask = %s ;\n}\n' \
+    "$(seq -s, 0 119)" "$(seq -s, 100 159)" >"$work/t.cdl"
+  ncgen -k nc4 -b -o "$work/t.nc" "$work/t.cdl"
+  check "netcdf: the only 3-D variable" 0 "$convert" "$work/t.nc" -o "$work/t.brick"
+  expect_output "non-uniform z warned" "warning: .*not uniform"
+  check "netcdf: extract" 0 "$inspect" "$work/t.brick" --extract-level 0 -o "$work/t.raw" -q
+  seq 100 159 | LC_ALL=C awk '{printf "%c%c", $1 % 256, int($1 / 256)}' >"$work/t.want"
+  cmp -s "$work/t.raw" "$work/t.want" && passes=$((passes + 1)) || { echo "FAIL: netcdf level 0 differs from ncgen's data"; failures=$((failures + 1)); }
+  check "netcdf: 4-D needs --time" 2 "$convert" "$work/t.nc" --variable temp -o "$work/t4.brick"
+  expect_output "names the time steps" "2 time steps"
+  no_output "netcdf 4-D without --time" "$work/t4.brick"
+  check "netcdf: --time 1" 0 "$convert" "$work/t.nc" --variable temp --time 1 -q -o "$work/t4.brick"
+  check "netcdf: unknown variable" 2 "$convert" "$work/t.nc" --variable salinity -o "$work/ts.brick"
+  expect_output "lists the variables" "no variable 'salinity' (variables: temp"
+  no_output "netcdf unknown variable" "$work/ts.brick"
+fi
+if command -v h5import >/dev/null; then
+  seq 1 60 >"$work/h.txt"
+  printf 'PATH scan/volume\nINPUT-CLASS TEXTIN\nINPUT-SIZE 32\nRANK 3\nDIMENSION-SIZES 3 4 5\nOUTPUT-CLASS IN\nOUTPUT-SIZE 16\nOUTPUT-ARCHITECTURE STD\nOUTPUT-BYTE-ORDER BE\nCHUNKED-DIMENSION-SIZES 1 4 5\nCOMPRESSION-TYPE GZIP\nCOMPRESSION-PARAM 6\n' >"$work/h.cfg"
+  h5import "$work/h.txt" -c "$work/h.cfg" -o "$work/h.h5"
+  check "hdf5: big-endian, chunked, deflated" 0 "$convert" "$work/h.h5" -q --spacing 1,1,2 -o "$work/h.brick"
+  check "hdf5: extract" 0 "$inspect" "$work/h.brick" --extract-level 0 -o "$work/h.raw" -q
+  seq 1 60 | LC_ALL=C awk '{printf "%c%c", $1 % 256, int($1 / 256)}' >"$work/h.want"
+  cmp -s "$work/h.raw" "$work/h.want" && passes=$((passes + 1)) || { echo "FAIL: hdf5 level 0 differs from h5import's data"; failures=$((failures + 1)); }
+  check "hdf5: unknown dataset" 2 "$convert" "$work/h.h5" --dataset /scan/other -o "$work/h2.brick"
+  expect_output "lists the datasets" "/scan/volume (3x4x5 int16 big-endian)"
+  no_output "hdf5 unknown dataset" "$work/h2.brick"
+fi
+if command -v oiiotool >/dev/null; then
+  mkdir -p "$work/stack"
+  for i in 1 2 10; do oiiotool --pattern "constant:color=0.$i" 6x4 1 -d uint8 -o "$work/stack/s$i.png"; done
+  check "image stack: a directory" 0 "$convert" "$work/stack" -q -o "$work/s.brick"
+  check "image stack: a quoted glob" 0 "$convert" "$work/stack/s*.png" -q -o "$work/s2.brick"
+  check "image stack: unquoted (the shell's order)" 0 "$convert" "$work"/stack/s*.png -q -o "$work/s3.brick"
+  check "image stack: extract" 0 "$inspect" "$work/s3.brick" --extract-level 0 -o "$work/s.raw" -q
+  # s1 s2 s10 hold 0.1 0.2 0.10 of 255: 26, 51, 26 in natural order.
+  test "$(od -v -An -tu1 -w24 "$work/s.raw" | awk '{print $1}' | tr '\n' ' ')" = "26 51 26 " && passes=$((passes + 1)) ||
+    { echo "FAIL: image stack slices not in natural order: $(od -v -An -tu1 -w24 "$work/s.raw" | awk '{print $1}')"; failures=$((failures + 1)); }
+  oiiotool --pattern constant:color=0.5 6x5 1 -d uint8 -o "$work/stack/s11.png"
+  check "image stack: size mismatch" 2 "$convert" "$work/stack" -o "$work/s4.brick"
+  expect_output "names the slice" "s11.png' is 6x5"
+  no_output "image stack size mismatch" "$work/s4.brick"
+fi
+# DICOM series written by other software (pydicom's test data, Debian python3-pydicom):
+# a real CT series from its directory, PHI withheld; a tree of several series.
+dicom=/usr/lib/python3/dist-packages/pydicom/data/test_files/dicomdirtests
+if [ -d "$dicom" ]; then
+  mkdir -p "$work/ct"
+  cp "$dicom"/98892001/CT5N/* "$work/ct/" && echo "not DICOM" >"$work/ct/README"
+  check "dicom: a series directory" 0 "$convert" "$work/ct" -o "$work/ct.brick"
+  expect_output "dicom: skipped file said" "warning: skipped 1 of 6 files"
+  check "dicom: inspect" 0 "$inspect" "$work/ct.brick" --json
+  expect_output "dicom: 16x16x5" '"dicom.slices": "5"'
+  if grep -q "Doe" "$work/last.out"; then echo "FAIL: DICOM patient name copied without --keep-phi"; failures=$((failures + 1)); else passes=$((passes + 1)); fi
+  check "dicom: --rescale" 0 "$convert" "$work/ct" --rescale -q -o "$work/ct-hu.brick"
+  check "dicom: inspect rescaled" 0 "$inspect" "$work/ct-hu.brick" --json
+  expect_output "dicom: HU in int32" '"voxel_type": "int32"'
+  check "dicom: the largest series is no volume" 4 "$convert" "$dicom" -o "$work/dd.brick"
+  expect_output "dicom: lists the series" "choose another with --series"
+  no_output "dicom refused series" "$work/dd.brick"
+  check "dicom: unknown --series" 2 "$convert" "$dicom" --series 99 -o "$work/dd.brick"
+  expect_output "dicom: names the choice" "no series '99'"
+  no_output "dicom unknown series" "$work/dd.brick"
+  check "dicom: --series by UID" 0 "$convert" "$dicom" --series 1.3.6.1.4.1.5962.1.1.0.0.0.1194734704.16302.0.6 -q -o "$work/dd.brick"
+else
+  echo "note: $dicom not installed (Debian package python3-pydicom); real-DICOM checks not run"
+fi
+
 # Interrupted conversion: exit 130, nothing under the target name, no temporaries.
 "$convert" synth:mandelbulb:384x384x384:u16 -o "$work/int.brick" -q --threads 1 2>"$work/int.err" &
 pid=$!

@@ -149,7 +149,8 @@ TEST(ImporterRaw, BadSlabRequestsAreRejected) {
 TEST(ImporterRegistry, ListsEveryImporterOnce) {
   std::vector<std::string> names;
   for (const auto& i : brickconv::importers()) names.emplace_back(i.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"synthetic", "nrrd", "metaimage", "nifti", "raw"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"synthetic", "nrrd", "metaimage", "nifti", "netcdf", "hdf5", "dicom",
+                                             "imagestack", "raw"}));
 }
 
 TEST(ImporterRegistry, DetectsRawOnlyWithDimsOrType) {

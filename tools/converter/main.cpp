@@ -51,8 +51,9 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 1 << 20);
   Args a;
   CLI::App app{
-      "brick-convert: convert a volume (raw, NRRD, MetaImage, NIfTI, synthetic) into a bricked,\n"
-      "compressed multiresolution .brick file, in one pass over the input with bounded memory."};
+      "brick-convert: convert a volume (raw, NRRD, MetaImage, NIfTI, netCDF, HDF5, DICOM, image stacks,\n"
+      "synthetic) into a bricked, compressed multiresolution .brick file, in one pass over the input\n"
+      "with bounded memory."};
   app.footer(std::string("\nDefaults were chosen by measurement on CT-like 16-bit data (bench/): lz4 with auto byte-shuffle\n"
                          "compresses at ~1.5 GB/s and decodes at ~6 GB/s per core (zstd:1: 2.3x smaller than raw vs 1.8x,\n"
                          "at ~0.6 GB/s); 64^3 bricks with 1 ghost voxel keep ghost overhead at 10% and suit ray-guided\n"
@@ -61,6 +62,9 @@ int main(int argc, char** argv) {
                          "  brick-convert ct.nrrd -o ct.brick\n"
                          "  brick-convert scan.raw --dims 512,512,300 --type u16 --spacing 0.7,0.7,1.25 -o scan.brick\n"
                          "  brick-convert synth:mandelbulb:1024x1024x1024:u16 -o bulb.brick --codec zstd:1 --memory 512MiB\n"
+                         "  brick-convert ocean.nc --variable temp --time 3 -o temp.brick\n"
+                         "  brick-convert cells.h5 --dataset /t0/channel1 -o cells.brick\n"
+                         "  brick-convert 'slices/img_*.tif' -o stack.brick\n"
                          "  brick-convert /path/to/series/ -o ct.brick --series 2\n\n") +
              kExitCodeHelp);
   app.add_option("input", a.inputs,

@@ -28,7 +28,7 @@ bool may_identify_patient(const std::string& key) {
   // DICOM attributes ("dicom.<Keyword>") are withheld unless known to be
   // technical: UIDs, times, device and protocol names identify as well as names do.
   if (k.rfind("dicom.", 0) == 0) {
-    static constexpr std::array<std::string_view, 38> kTechnical = {
+    static constexpr std::array<std::string_view, 36> kTechnical = {
         "modality",        "sopclassuid",          "transfersyntaxuid",     "transfer_syntax",
         "imagetype",       "seriesnumber",         "photometricinterpretation", "samplesperpixel",
         "rows",            "columns",              "bitsallocated",         "bitsstored",
@@ -37,8 +37,7 @@ bool may_identify_patient(const std::string& key) {
         "slicethickness",  "spacingbetweenslices", "kvp",                   "convolutionkernel",
         "magneticfieldstrength", "repetitiontime", "echotime",              "doseunits",
         "imageorientationpatient", "pixelspacing", "rescaleslope",          "rescaleintercept",
-        "rescaletype",     "series_selected",      "slices",                "files",
-        "frames",          "slice_count"};
+        "rescaletype",     "series_selected",      "slices",                "files"};
     const std::string_view name = std::string_view(k).substr(6);
     return std::find(kTechnical.begin(), kTechnical.end(), name) == kTechnical.end();
   }

@@ -1,0 +1,14 @@
+// Leaks inside third-party libraries, which LeakSanitizer would otherwise
+// report at exit of a sanitizer build (CI runs this binary under ASan/UBSan).
+// The fuzz-style importer tests drive these libraries into their error paths on
+// purpose, and some of those paths free nothing: NetCDF-C 4.9's nc_open on a
+// damaged netCDF-4 file, HDF5 1.10's object headers, OpenImageIO 2.4's error
+// strings when libpng longjmps out of a damaged PNG. Leaks in our own code stay
+// reported: a suppression matches only stacks that pass through these libraries.
+extern "C" __attribute__((used, visibility("default"))) const char* __lsan_default_suppressions() {
+  return "leak:libnetcdf.so\n"
+         "leak:libhdf5_serial.so\n"
+         "leak:libhdf5.so\n"
+         "leak:libOpenImageIO.so\n"
+         "leak:libpng16.so\n";
+}
