@@ -12,5 +12,7 @@ ctest --test-dir "$root/build" --output-on-failure -j "$jobs" --timeout 900
 
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build and tests"
 "$root/scripts/build.sh" "$root/build-asan" -DBRICKFMT_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBRICKFMT_BUILD_BENCH=OFF
+# The unit tests (the tool-level CLI test ran above, against the Release tools).
 ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir "$root/build-asan" --output-on-failure -j "$jobs" --timeout 1800
+  ctest --test-dir "$root/build-asan" --output-on-failure -j "$jobs" --timeout 1800 -E '^cli_tools$'
+
