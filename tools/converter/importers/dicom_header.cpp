@@ -338,7 +338,8 @@ GdcmGuard::~GdcmGuard() { gdcm_sink().str(""); }
 std::string GdcmGuard::messages() const {
   // GDCM writes "Error: In <source>, line N, function <f>\n<message>\n\n": keep the messages.
   std::string out;
-  for (std::string_view line : split_lines(gdcm_sink().str())) {
+  const std::string text = gdcm_sink().str();  // the views below point into it: keep it alive
+  for (std::string_view line : split_lines(text)) {
     line = trim(line);
     if (line.empty() || line.starts_with("Warning: In ") || line.starts_with("Error: In ") ||
         line.starts_with("Debug: In "))
