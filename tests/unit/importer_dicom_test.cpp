@@ -796,7 +796,8 @@ TEST(DicomRealFiles, SingleFilesInEveryTransferSyntaxMatchGdcmTools) {
                     "libgdcm-tools)";
   for (const char* name : {"MR_small.dcm", "MR_small_bigendian.dcm", "MR_small_implicit.dcm", "MR_small_RLE.dcm",
                            "MR_small_jpeg_ls_lossless.dcm", "MR_small_jp2klossless.dcm", "CT_small.dcm",
-                           "SC_rgb_rle.dcm", "rtdose.dcm", "rtdose_rle.dcm"}) {
+                           "SC_rgb_rle.dcm", "rtdose.dcm", "JPEG-lossy.dcm", "JPEG2000.dcm", "693_J2KI.dcm",
+                           "SC_rgb_jpeg_gdcm.dcm", "SC_jpeg_no_color_transform.dcm"}) {
     SCOPED_TRACE(name);
     TempDir tmp;
     const std::string file = kPydicomData + "/" + name;
@@ -813,6 +814,42 @@ TEST(DicomRealFiles, SingleFilesInEveryTransferSyntaxMatchGdcmTools) {
   auto b = brickconv::open_dicom(kPydicomData + "/MR_small_jp2klossless.dcm", {});
   ASSERT_TRUE(a.is_ok() && b.is_ok());
   EXPECT_TRUE(*read_volume(**a, 1) == *read_volume(**b, 1));
+}
+
+// RLE is decoded by the importer itself: checked against DCMTK's dcmdrle, an
+// independent decoder (GDCM's own scrambles 16-bit colour RLE).
+TEST(DicomRealFiles, RleMatchesDcmtk) {
+  auto dcmdrle = find_tool({"dcmdrle"});
+  auto tools = gdcm_tools();
+  if (!std::filesystem::exists(kPydicomData) || !dcmdrle || !tools)
+    GTEST_SKIP() << "pydicom's test files, dcmdrle or gdcmraw not installed (apt-get install python3-pydicom dcmtk "
+                    "libgdcm-tools)";
+  for (const char* name : {"MR_small_RLE.dcm", "rtdose_rle.dcm", "SC_rgb_rle.dcm", "SC_rgb_rle_16bit.dcm",
+                           "SC_rgb_rle_32bit.dcm", "SC_rgb_rle_16bit_2frame.dcm"}) {
+    SCOPED_TRACE(name);
+    TempDir tmp;
+    const std::string file = kPydicomData + "/" + name, plain = tmp.file("plain.dcm"), raw = tmp.file("pixels.raw");
+    ASSERT_EQ(run_command("'" + *dcmdrle + "' '" + file + "' '" + plain + "'"), 0);
+    ASSERT_EQ(run_command("'" + tools->raw + "' -i '" + plain + "' -o '" + raw + "' -t 7fe0,0010"), 0);
+    auto in = brickconv::open_dicom(file, {});
+    ASSERT_TRUE(in.is_ok()) << in.status().message();
+    auto got = read_volume(**in, 1);
+    ASSERT_TRUE(got.is_ok()) << got.status().message();
+    auto want = read_file_bytes(raw);
+    want.resize(std::min(want.size(), got->size()));  // dcmdrle pads odd lengths
+    EXPECT_TRUE(*got == want) << "differs from dcmdrle's decoding";
+  }
+}
+
+// A multi-frame object without any frame geometry (secondary capture): frames
+// in file order, with a warning.
+TEST(DicomRealFiles, MultiFrameWithoutGeometryInFileOrder) {
+  if (!std::filesystem::exists(kPydicomData)) GTEST_SKIP() << "pydicom's test files not installed (apt-get install python3-pydicom)";
+  auto in = brickconv::open_dicom(kPydicomData + "/SC_rgb_rle_2frame.dcm", {});
+  ASSERT_TRUE(in.is_ok()) << in.status().message();
+  EXPECT_EQ((*in)->describe().dims, (brickfmt::Vec3u{100, 100, 2}));
+  EXPECT_EQ((*in)->describe().components, 3u);
+  EXPECT_NE(joined_warnings(**in).find("stacked in file order"), std::string::npos) << joined_warnings(**in);
 }
 
 TEST(DicomRealFiles, RtDoseMultiFrameGeometryAndScaling) {

@@ -78,16 +78,19 @@ struct FrameHeader {
   std::uint64_t columns = 0, rows = 0, components = 0, precision = 0;
 };
 
-// JPEG (SOFn) and JPEG-LS (SOF55): markers from SOI until the frame header.
+// JPEG (SOFn) and JPEG-LS (SOF55): every marker segment from SOI to the first
+// start of scan must be well-formed (GDCM's JPEG codec asserts on a damaged
+// one), and exactly one frame header come before it.
 std::optional<FrameHeader> jpeg_frame_header(std::span<const std::byte> b, std::string& why) {
   if (b.size() < 4 || be16(b, 0) != 0xffd8) {
     why = "no JPEG start-of-image marker";
     return std::nullopt;
   }
+  std::optional<FrameHeader> frame;
   std::size_t at = 2;
   while (at + 4 <= b.size()) {
     if (std::to_integer<unsigned>(b[at]) != 0xff) {
-      why = "no JPEG marker where one should be";
+      why = "the JPEG header is damaged at byte " + std::to_string(at) + " (no marker where one should be)";
       return std::nullopt;
     }
     const std::uint32_t marker = be16(b, at);
@@ -96,18 +99,25 @@ std::optional<FrameHeader> jpeg_frame_header(std::span<const std::byte> b, std::
       continue;
     }
     const std::uint32_t length = be16(b, at + 2);
-    const bool sof = (marker >= 0xffc0 && marker <= 0xffcf && marker != 0xffc4 && marker != 0xffc8 &&
-                      marker != 0xffcc) ||
-                     marker == 0xfff7;
+    if (length < 2 || at + 2 + length > b.size()) break;
+    const bool sof =
+        (marker >= 0xffc0 && marker <= 0xffcf && marker != 0xffc4 && marker != 0xffc8 && marker != 0xffcc) ||
+        marker == 0xfff7;
     if (sof) {
-      if (at + 2 + 8 > b.size() || length < 8) break;
-      return FrameHeader{be16(b, at + 7), be16(b, at + 5), std::to_integer<std::uint32_t>(b[at + 9]),
-                         std::to_integer<std::uint32_t>(b[at + 4])};
+      if (frame || length < 8) {
+        why = frame ? "two JPEG frame headers" : "a JPEG frame header too short";
+        return std::nullopt;
+      }
+      frame = FrameHeader{be16(b, at + 7), be16(b, at + 5), std::to_integer<std::uint32_t>(b[at + 9]),
+                          std::to_integer<std::uint32_t>(b[at + 4])};
     }
-    if (marker == 0xffda || length < 2) break;  // scan data before any frame header
+    if (marker == 0xffda) {  // start of scan: the entropy-coded data follow
+      if (!frame) why = "a JPEG scan before any frame header (SOF)";
+      return frame;
+    }
     at += 2 + length;
   }
-  why = "no JPEG frame header (SOF) in the first " + std::to_string(b.size()) + " bytes";
+  why = "no complete JPEG header (SOF and SOS) in the first " + std::to_string(b.size()) + " bytes";
   return std::nullopt;
 }
 

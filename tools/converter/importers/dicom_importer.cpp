@@ -2,16 +2,20 @@
 // pixels), groups the files by Series Instance UID, picks one series, checks it
 // is one volume (same pixel layout, one orientation, distinct positions), and
 // orders its slices by Image Position (Patient) along the slice normal.
-// read_slab then reads one slice per z: native (uncompressed) pixel data
-// straight from the file at the offset the header gave, compressed ones
-// (JPEG, JPEG-LS, JPEG 2000, RLE, deflate) decoded by GDCM — a multi-frame
-// object frame by frame through gdcm::ImageRegionReader where GDCM can. RLE
-// is decoded here (dicom_rle.cpp): GDCM's RLE codec aborts on damaged data.
+// read_slab then reads one frame per z, never more: native (uncompressed)
+// pixel data straight from the file at the offset the header walk found;
+// JPEG, JPEG-LS and JPEG 2000 frames through GDCM's codecs, fed the frame's
+// own fragments (also for multi-frame objects); RLE decoded here
+// (dicom_codecs.cpp), since GDCM's RLE codec aborts on damaged data.
 // Third-party exceptions stop here.
-#include <gdcmBoxRegion.h>
-#include <gdcmImage.h>
-#include <gdcmImageReader.h>
-#include <gdcmImageRegionReader.h>
+#include <gdcmDataElement.h>
+#include <gdcmFragment.h>
+#include <gdcmJPEG2000Codec.h>
+#include <gdcmJPEGCodec.h>
+#include <gdcmJPEGLSCodec.h>
+#include <gdcmPhotometricInterpretation.h>
+#include <gdcmSequenceOfFragments.h>
+#include <gdcmTransferSyntax.h>
 
 #include <algorithm>
 #include <cmath>
@@ -32,10 +36,6 @@ using brickfmt::Status;
 using brickfmt::VoxelType;
 using namespace detail;
 namespace fs = std::filesystem;
-
-// A compressed multi-frame object that GDCM cannot read frame by frame is
-// decoded whole; beyond this size that is refused rather than risked.
-constexpr std::uint64_t kMaxWholeObjectBytes = std::uint64_t{1} << 30;
 
 template <class F>
 void visit_type(VoxelType t, F&& f) {
@@ -193,109 +193,97 @@ class DicomInput final : public VolumeInput {
     return Status::ok();
   }
 
-  // The decoded image must be the one the header described.
-  static Status check_decoded(const gdcm::Pixmap& img, const DicomObject& o, const std::string& where) {
-    const gdcm::PixelFormat& pf = img.GetPixelFormat();
-    if (img.GetColumns() != o.columns || img.GetRows() != o.rows || pf.GetSamplesPerPixel() != o.samples ||
-        pf.GetBitsAllocated() != o.bits_allocated)
-      return brickfmt::corrupt(where + "GDCM decoded " + std::to_string(img.GetColumns()) + "x" +
-                               std::to_string(img.GetRows()) + " pixels of " + std::to_string(pf.GetSamplesPerPixel()) +
-                               " x " + std::to_string(pf.GetBitsAllocated()) + " bits; the header says " +
-                               std::to_string(o.columns) + "x" + std::to_string(o.rows) + " of " +
-                               std::to_string(o.samples) + " x " + std::to_string(o.bits_allocated));
-    const auto pi = img.GetPhotometricInterpretation();
-    if (o.samples == 3 && pi != gdcm::PhotometricInterpretation::RGB)
-      return brickfmt::unsupported(where + "colour pixel data decode as " +
-                                   std::string(pi.GetString() ? pi.GetString() : "?") +
-                                   "; only RGB is supported (convert with: gdcmconv --raw)");
-    return Status::ok();
-  }
-
-  // The codestream header of fragment `index` must describe the image the
-  // DICOM header does before GDCM decodes it (GDCM overruns its buffer otherwise).
-  Status check_fragment(const DicomObject& o, std::size_t index, const std::string& where) {
-    if (index >= o.fragments.size()) return Status::ok();
-    if (open_object_ != static_cast<std::size_t>(&o - objects_.data())) {
+  // The codestream header of a frame's first fragment must describe the image
+  // the DICOM header does before GDCM decodes it (GDCM overruns its buffer otherwise).
+  Status read_fragments(const DicomObject& o, std::size_t object, std::uint64_t frame, const std::string& where) {
+    if (open_object_ != object) {
       BRICKFMT_ASSIGN_OR_RETURN(file_, FileHandle::open(o.path));
-      open_object_ = static_cast<std::size_t>(&o - objects_.data());
+      open_object_ = object;
     }
-    const auto [offset, length] = o.fragments[index];
-    fragment_.resize(std::min<std::uint32_t>(length, 4096));
-    BRICKFMT_RETURN_IF_ERROR(file_.read_exact(offset, fragment_).with_context(where));
-    return check_codestream_header(fragment_, o.transfer_syntax, o.columns, o.rows, o.samples, o.bits_allocated, where);
+    // A multi-frame object has one fragment per frame; a single frame may span several.
+    const std::size_t first = o.frames == 1 ? 0 : static_cast<std::size_t>(frame);
+    const std::size_t last = o.frames == 1 ? o.fragments.size() : first + 1;
+    fragment_.clear();
+    fragment_ends_.clear();
+    for (std::size_t i = first; i < last; ++i) {
+      const auto [offset, length] = o.fragments[i];
+      const std::size_t at = fragment_.size();
+      fragment_.resize(at + length);
+      BRICKFMT_RETURN_IF_ERROR(file_.read_exact(offset, std::span(fragment_).subspan(at)).with_context(where));
+      fragment_ends_.push_back(fragment_.size());
+    }
+    const std::size_t head = fragment_ends_.empty() ? 0 : fragment_ends_[0];  // the first fragment holds the header
+    return check_codestream_header(std::span(fragment_).first(head), o.transfer_syntax, o.columns, o.rows, o.samples,
+                                   o.bits_allocated, where);
   }
 
+  // JPEG, JPEG-LS and JPEG 2000 frames go straight to GDCM's codec, one frame
+  // at a time: gdcm::ImageReader would read (and reinterpret) the whole header
+  // and, for multi-frame objects, every frame, and asserts on odd ones.
   Status decode_frame(const SliceRef& s, std::span<std::byte> dst) {
     const DicomObject& o = objects_[s.object];
     const std::string where = frame_name(o, s.frame) + ": ";
-    if (o.frames == 1) {
-      BRICKFMT_RETURN_IF_ERROR(check_fragment(o, 0, where));
-    } else if (whole_object_ != s.object) {
-      BRICKFMT_RETURN_IF_ERROR(check_fragment(o, s.frame, where));
-    }
+    BRICKFMT_RETURN_IF_ERROR(read_fragments(o, s.object, s.frame, where));
     GdcmGuard guard;
-    auto failed = [&](const std::string& what) {
+    const gdcm::TransferSyntax ts(gdcm::TransferSyntax::GetTSType(o.transfer_syntax.c_str()));
+    std::unique_ptr<gdcm::ImageCodec> codec;
+    if (gdcm::JPEGLSCodec probe; probe.CanDecode(ts)) {
+      codec = std::make_unique<gdcm::JPEGLSCodec>();
+    } else if (gdcm::JPEG2000Codec j2k; j2k.CanDecode(ts)) {
+      codec = std::make_unique<gdcm::JPEG2000Codec>();
+    } else if (gdcm::JPEGCodec jpeg; jpeg.CanDecode(ts)) {
+      codec = std::make_unique<gdcm::JPEGCodec>();
+    } else {
+      return brickfmt::unsupported(where + "no GDCM codec for " + o.transfer_syntax_name);
+    }
+    const unsigned dims[3] = {o.columns, o.rows, 1};
+    codec->SetNumberOfDimensions(2);
+    codec->SetDimensions(dims);
+    // In GDCM's order: JPEGCodec picks its 8/12/16-bit decoder when given the
+    // pixel format, copying the photometric interpretation set before.
+    const auto pi = gdcm::PhotometricInterpretation::GetPIType(o.photometric.c_str());
+    if (pi == gdcm::PhotometricInterpretation::UNKNOWN)  // GDCM asserts on it
+      return brickfmt::unsupported(where + "Photometric Interpretation '" + o.photometric + "' is unknown to GDCM");
+    codec->SetPhotometricInterpretation(pi);
+    codec->SetPlanarConfiguration(o.planar == 1 ? 1 : 0);
+    codec->SetPixelFormat(gdcm::PixelFormat(static_cast<unsigned short>(o.samples),
+                                            static_cast<unsigned short>(o.bits_allocated),
+                                            static_cast<unsigned short>(o.bits_stored),
+                                            static_cast<unsigned short>(o.high_bit),
+                                            static_cast<unsigned short>(o.is_signed ? 1 : 0)));
+    codec->SetNeedOverlayCleanup(false);  // the significant bits are kept by read_frame
+    gdcm::SmartPointer<gdcm::SequenceOfFragments> fragments = new gdcm::SequenceOfFragments;
+    std::size_t begin = 0;
+    for (std::size_t end : fragment_ends_) {
+      gdcm::Fragment frag;
+      frag.SetByteValue(reinterpret_cast<const char*>(fragment_.data() + begin), static_cast<gdcm::VL::Type>(end - begin));
+      fragments->AddFragment(frag);
+      begin = end;
+    }
+    gdcm::DataElement in(gdcm::Tag(0x7fe0, 0x0010));
+    in.SetValue(*fragments);
+    in.SetVLToUndefined();
+    gdcm::DataElement out;
+    const bool decoded = codec->Decode(in, out);
+    const gdcm::ByteValue* bv = out.GetByteValue();
+    if (!decoded || !bv || !bv->GetPointer()) {
       const std::string said = guard.messages();
-      return brickfmt::corrupt(where + what + " (" + o.transfer_syntax_name + ")" +
+      return brickfmt::corrupt(where + "GDCM cannot decode the frame (" + o.transfer_syntax_name + ")" +
                                (said.empty() ? "" : "; GDCM: " + said));
-    };
-    if (o.frames == 1) {
-      gdcm::ImageReader reader;
-      reader.SetFileName(o.path.c_str());
-      if (!reader.Read()) return failed("GDCM cannot read the file");
-      const gdcm::Image& img = reader.GetImage();
-      BRICKFMT_RETURN_IF_ERROR(check_decoded(img, o, where));
-      if (img.GetBufferLength() != dst.size())
-        return failed("GDCM decodes " + std::to_string(img.GetBufferLength()) + " bytes, not " +
-                      std::to_string(dst.size()));
-      if (!img.GetBuffer(reinterpret_cast<char*>(dst.data()))) return failed("GDCM cannot decode the pixel data");
-      if (o.samples > 1 && img.GetPlanarConfiguration() == 1)
-        interleave_planes(dst, o.samples, o.bits_allocated / 8, tmp_);
-      return Status::ok();
     }
-    // Multi-frame: frame by frame where GDCM can, else the whole object once.
-    if (whole_object_ != s.object) {
-      if (region_object_ != s.object) {
-        region_.reset();
-        region_object_ = s.object;
-        auto r = std::make_unique<gdcm::ImageRegionReader>();
-        r->SetFileName(o.path.c_str());
-        if (r->ReadInformation()) region_ = std::move(r);
-      }
-      if (region_) {
-        gdcm::BoxRegion box;
-        const auto f = static_cast<unsigned>(s.frame);
-        box.SetDomain(0, o.columns - 1, 0, o.rows - 1, f, f);
-        region_->SetRegion(box);
-        if (region_->ComputeBufferLength() == dst.size() &&
-            region_->ReadIntoBuffer(reinterpret_cast<char*>(dst.data()), dst.size())) {
-          if (o.samples > 1 && o.planar == 1) interleave_planes(dst, o.samples, o.bits_allocated / 8, tmp_);
-          return Status::ok();
-        }
-        region_.reset();  // GDCM cannot cut frames from this object: decode it whole
-      }
-      const std::uint64_t total = o.frame_bytes() * o.frames;
-      for (std::size_t f = 0; f < o.fragments.size(); ++f) {
-        BRICKFMT_RETURN_IF_ERROR(check_fragment(o, f, frame_name(o, f) + ": "));
-      }
-      if (total > kMaxWholeObjectBytes)
-        return brickfmt::unsupported(where + "GDCM cannot decode this " + std::to_string(total) +
-                                     "-byte multi-frame object frame by frame, and it is too large to decode whole "
-                                     "(convert it first with: gdcmconv --raw)");
-      gdcm::ImageReader reader;
-      reader.SetFileName(o.path.c_str());
-      if (!reader.Read()) return failed("GDCM cannot read the file");
-      const gdcm::Image& img = reader.GetImage();
-      BRICKFMT_RETURN_IF_ERROR(check_decoded(img, o, where));
-      if (img.GetBufferLength() != total)
-        return failed("GDCM decodes " + std::to_string(img.GetBufferLength()) + " bytes, not " + std::to_string(total));
-      whole_.resize(total);
-      if (!img.GetBuffer(reinterpret_cast<char*>(whole_.data()))) return failed("GDCM cannot decode the pixel data");
-      whole_object_ = s.object;
-      whole_planar_ = img.GetPlanarConfiguration();
+    if (bv->GetLength() < dst.size())
+      return brickfmt::corrupt(where + "GDCM decoded " + std::to_string(bv->GetLength()) + " bytes; the frame has " +
+                               std::to_string(dst.size()));
+    if (o.samples == 3) {
+      const auto decoded_pi = codec->GetPhotometricInterpretation();
+      if (decoded_pi != gdcm::PhotometricInterpretation::RGB)
+        return brickfmt::unsupported(where + "colour pixel data decode as " +
+                                     std::string(decoded_pi.GetString() ? decoded_pi.GetString() : "?") +
+                                     "; only RGB is supported (convert with: gdcmconv --raw)");
     }
-    std::memcpy(dst.data(), whole_.data() + s.frame * dst.size(), dst.size());
-    if (o.samples > 1 && whole_planar_ == 1) interleave_planes(dst, o.samples, o.bits_allocated / 8, tmp_);
+    std::memcpy(dst.data(), bv->GetPointer(), dst.size());
+    if (o.samples > 1 && codec->GetPlanarConfiguration() == 1)
+      interleave_planes(dst, o.samples, o.bits_allocated / 8, tmp_);
     return Status::ok();
   }
 
@@ -308,12 +296,8 @@ class DicomInput final : public VolumeInput {
   std::vector<std::string> warnings_;
   std::size_t open_object_ = kNone;  // file_ holds this object's file
   FileHandle file_;
-  std::size_t region_object_ = kNone;  // region_ reads this object (null: it cannot)
-  std::unique_ptr<gdcm::ImageRegionReader> region_;
-  std::size_t whole_object_ = kNone;  // whole_ holds this object decoded
-  std::vector<std::byte> whole_;
-  unsigned whole_planar_ = 0;
   std::vector<std::byte> frame_, tmp_, fragment_;
+  std::vector<std::size_t> fragment_ends_;  // where each fragment read into fragment_ ends
 };
 
 struct InputFile {
@@ -485,12 +469,12 @@ OpenResult open_dicom(const std::string& path, const ImportOptions& options) {
     return Status(st.code(), st.message() + "; converting series " + describe_series(s, chosen) + " of " +
                                  std::to_string(series.size()) + " (choose another with --series UID|N):" + list);
   };
-  if (Status st = check_series_consistency(objects, s); !st) return refuse(st);
   const DicomObject& first = objects[s.objects.front()];
   VoxelType stored = VoxelType::kU8;
   for (std::size_t i : s.objects) {
     if (Status st = check_pixel_format(objects[i], stored); !st) return refuse(st);
   }
+  if (Status st = check_series_consistency(objects, s); !st) return refuse(st);
   if (s.frames > kMaxAxisExtent)
     return brickfmt::unsupported(where + std::to_string(s.frames) + " slices exceed the limit " +
                                  std::to_string(kMaxAxisExtent));

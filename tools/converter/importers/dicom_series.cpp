@@ -206,6 +206,25 @@ Result<SliceStack> order_slices(const std::vector<DicomObject>& objects, const D
     return st;
   }
 
+  // One multi-frame object without frame geometry (secondary capture, cine):
+  // its frames in file order, as every viewer shows them.
+  const bool no_positions = std::none_of(frames.begin(), frames.end(), [](const Frame& f) {
+    return f.obj->positions[f.ref.frame].has_value();
+  });
+  if (s.objects.size() == 1 && (!iop0 || no_positions)) {
+    for (const Frame& f : frames) st.slices.push_back(f.ref);
+    if (first.positions[0]) st.origin = *first.positions[0];
+    st.spacing[2] = first.spacing_between_slices.value_or(first.slice_thickness.value_or(1.0));
+    if (!(st.spacing[2] > 0)) st.spacing[2] = 1.0;
+    st.spacing_source = first.spacing_between_slices ? "SpacingBetweenSlices (frames without positions)"
+                        : first.slice_thickness      ? "SliceThickness (frames without positions)"
+                                                     : "none (frames without positions; 1 assumed)";
+    st.warnings.push_back("'" + first.path + "': its " + std::to_string(frames.size()) +
+                          " frames carry no Image Position (Patient)" + (iop0 ? "" : " nor Orientation") +
+                          "; they are stacked in file order, " + format_double(st.spacing[2]) + " apart");
+    return st;
+  }
+
   // Several slices: order by position along the normal.
   if (!iop0)
     return brickfmt::corrupt("'" + first.path +
