@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The tools as a new user runs them. Usage: cli_test.sh BRICK_CONVERT BRICK_INSPECT
+# The tools as a new user runs them. Usage: cli_test.sh BRICK_CONVERT BRICK_INSPECT [BRICK_REBRICK [BRICK_VIEW]]
 set -uo pipefail
 convert="$1"
 inspect="$2"
 rebrick="${3:-}"
+view="${4:-}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 failures=0
@@ -248,6 +249,39 @@ if [ -d "$dicom" ]; then
   check "dicom: --series by UID" 0 "$convert" "$dicom" --series 1.3.6.1.4.1.5962.1.1.0.0.0.1194734704.16302.0.6 -q -o "$work/dd.brick"
 else
   echo "note: $dicom not installed (Debian package python3-pydicom); real-DICOM checks not run"
+fi
+
+# brick-view: converged ray-guided image = the brute-force reference; outputs; errors.
+if [ -n "$view" ]; then
+  check "--help view" 0 "$view" --help
+  expect_output "view --help lists exit codes" "Exit codes"
+  check "--version view" 0 "$view" --version
+  check "view: nothing to do" 2 "$view" "$work/ramp.brick"
+  check "view: bad size" 2 "$view" "$work/ramp.brick" -o "$work/x.png" --size 12
+  check "view: unknown preset" 2 "$view" "$work/ramp.brick" -o "$work/x.png" --tf nosuch
+  expect_output "view: names the presets" "presets: grey"
+  check "view: missing file" 3 "$view" "$work/nosuch.brick" -o "$work/x.png"
+  printf 'not a brick file at all, just text that is long enough to be read as a superblock......\n' >"$work/bad.brick"
+  check "view: not a .brick" 4 "$view" "$work/bad.brick" -o "$work/x.png"
+  test ! -e "$work/x.png" && passes=$((passes + 1)) || { echo "FAIL: view wrote an image after an error"; failures=$((failures + 1)); }
+  check "view: mandelbulb" 0 "$convert" synth:mandelbulb:64x64x64:u8 --brick 16 --ghost 2 -q -o "$work/mb.brick"
+  check "view: guided" 0 "$view" "$work/mb.brick" -o "$work/g.png" --size 160x120 --tf fire --shading -q \
+    --stats "$work/s.json" --classify "$work/c.png" --progress-frames "$work/frames"
+  check "view: reference" 0 "$view" "$work/mb.brick" -o "$work/r.png" --size 160x120 --tf fire --shading -q --reference --compare "$work/g.png"
+  expect_output "view: guided equals reference" "PSNR inf dB"
+  check "view: compare two files" 0 "$view" --compare "$work/g.png" "$work/r.png" --json
+  expect_output "view: compare json" '"psnr_db": "inf"'
+  check "view: stats" 0 python3 -c "import json,sys; j=json.load(open('$work/s.json')); o=j['overall']; assert o['converged'] and o['frames']>=2 and 0<o['working_set_bricks']<=o['dataset_bricks'], o; print('ok')"
+  for f in g.png c.png frames/view000-frame000.png; do
+    test -s "$work/$f" && passes=$((passes + 1)) || { echo "FAIL: view did not write $f"; failures=$((failures + 1)); }
+  done
+  check "view: rebricked, global, lru, mip" 0 "$view" "$work/mb.brick" -o "$work/m.png" --size 96x64 --mode mip --serve-brick 8 \
+    --strategy global --policy lru --pool 1MiB --frames 3 -q
+  test -s "$work/m-002.png" && passes=$((passes + 1)) || { echo "FAIL: view --frames did not number its images"; failures=$((failures + 1)); }
+  check "view: iso" 0 "$view" "$work/mb.brick" -o "$work/i.png" --size 96x64 --mode iso --iso 60 -q
+  check "view: pool smaller than the coarsest level" 6 "$view" "$work/mb.brick" -o "$work/p.png" --pool 1k
+  expect_output "view: says the pool is too small" "cannot hold the coarsest level"
+  no_leftovers "view outputs" "$work"
 fi
 
 # Interrupted conversion: exit 130, nothing under the target name, no temporaries.

@@ -1,0 +1,355 @@
+#include "raycaster.hpp"
+
+#include <tbb/blocked_range2d.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "ray_sampling.hpp"
+
+namespace brickview {
+using namespace detail;
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void add(FrameCounters& a, const FrameCounters& b) {
+  a.rays += b.rays;
+  a.samples += b.samples;
+  a.bricks_skipped += b.bricks_skipped;
+  a.rays_missing += b.rays_missing;
+  a.reports += b.reports;
+  a.report_failures += b.report_failures;
+}
+
+// Exit distance of a ray from box [lo, hi] (the ray is inside or entering it).
+double box_exit(const V3& eye, const V3& dir, const V3& lo, const V3& hi) {
+  double t = kInf;
+  for (int a = 0; a < 3; ++a) {
+    if (dir[a] > 0) t = std::min(t, (hi[a] - eye[a]) / dir[a]);
+    else if (dir[a] < 0) t = std::min(t, (lo[a] - eye[a]) / dir[a]);
+  }
+  return t;
+}
+
+template <class Body>
+void for_each_tile(std::uint32_t w, std::uint32_t h, Body&& body) {
+  tbb::parallel_for(tbb::blocked_range2d<std::uint32_t>(0, h, 16, 0, w, 16), [&](const auto& r) {
+    for (std::uint32_t y = r.rows().begin(); y < r.rows().end(); ++y)
+      for (std::uint32_t x = r.cols().begin(); x < r.cols().end(); ++x) body(x, y);
+  });
+}
+}  // namespace
+
+VolumeScene::VolumeScene(const brickfmt::FileDescription& d, std::span<const brickfmt::LevelGeometry> levels,
+                         const brickfmt::Vec3u& inner, std::uint32_t ghost, const RenderSettings& s) {
+  const brickfmt::LevelGeometry& l0 = levels.front();
+  const double min0 = std::min({l0.spacing[0], l0.spacing[1], l0.spacing[2]});
+  for (int a = 0; a < 3; ++a) {
+    lo_[a] = l0.origin[a] - 0.5 * l0.spacing[a];
+    hi_[a] = l0.origin[a] + (static_cast<double>(l0.dims[a]) - 0.5) * l0.spacing[a];
+  }
+  (void)d;
+  for (const brickfmt::LevelGeometry& lv : levels) {
+    LevelFrame f;
+    for (int a = 0; a < 3; ++a) {
+      f.origin[a] = lv.origin[a];
+      f.spacing[a] = lv.spacing[a];
+      f.inv_spacing[a] = 1 / lv.spacing[a];
+      f.dims[a] = static_cast<std::int64_t>(lv.dims[a]);
+      f.inner[a] = static_cast<std::int64_t>(inner[a]);
+      f.grid[a] = static_cast<std::int64_t>(lv.brick_grid[a]);
+    }
+    f.ghost = ghost;
+    const double mins = std::min({lv.spacing[0], lv.spacing[1], lv.spacing[2]});
+    f.step = mins / s.rate;
+    f.ratio = static_cast<float>(f.step / min0);
+    frames_.push_back(f);
+  }
+}
+
+bool VolumeScene::clip(const V3& eye, const V3& dir, double* t0, double* t1) const {
+  double near = 0, far = kInf;
+  for (int a = 0; a < 3; ++a) {
+    if (dir[a] == 0) {
+      if (eye[a] < lo_[a] || eye[a] > hi_[a]) return false;
+      continue;
+    }
+    double ta = (lo_[a] - eye[a]) / dir[a], tb = (hi_[a] - eye[a]) / dir[a];
+    if (ta > tb) std::swap(ta, tb);
+    near = std::max(near, ta);
+    far = std::min(far, tb);
+  }
+  if (!(near < far)) return false;
+  *t0 = near;
+  *t1 = far;
+  return true;
+}
+
+// ---------------------------------------------------------------- guided
+
+// A ray's state between frames: where it resumes and what it carries.
+struct GuidedRenderer::Ray {
+  Accum acc;
+  double t_base = 0;  // samples at t_base + i × step(level)
+  std::uint64_t i = 0;
+  std::int32_t level = 0;
+  std::uint8_t status = 0;  // 0 marching, 1 done, 2 outside the volume
+};
+struct GuidedRenderer::RayStore {
+  std::vector<Ray> rays;
+  std::vector<Accum> shown;  // what the last frame displayed (for --classify)
+};
+
+GuidedRenderer::GuidedRenderer(const brickfmt::BrickSource& source, const TransferFunction& tf,
+                               const RenderSettings& s, RequestStrategy strategy)
+    : source_(source),
+      tf_(tf),
+      settings_(s),
+      strategy_(strategy),
+      scene_(source.description(),
+             [&] {
+               std::vector<brickfmt::LevelGeometry> v;
+               for (std::size_t k = 0; k < source.level_count(); ++k) v.push_back(source.level(k));
+               return v;
+             }(),
+             source.brick_inner(), source.ghost(), s),
+      selector_([&] {
+        std::vector<brickfmt::LevelGeometry> v;
+        for (std::size_t k = 0; k < source.level_count(); ++k) v.push_back(source.level(k));
+        return brickfmt::LevelSelector(v);
+      }()),
+      rays_(std::make_shared<RayStore>()) {}
+
+void GuidedRenderer::begin_view(const Camera& camera) {
+  camera_ = camera;
+  const double per_t = camera.pixel_angle() * std::exp2(settings_.lod_bias);
+  level_end_t_.assign(scene_.level_count(), kInf);
+  for (std::size_t k = 0; k + 1 < scene_.level_count(); ++k) level_end_t_[k] = selector_.threshold(k + 1) / per_t;
+  auto& rays = rays_->rays;
+  rays.assign(std::size_t{camera.width} * camera.height, Ray{});
+  rays_->shown.assign(rays.size(), Accum{});
+  for_each_tile(camera.width, camera.height, [&](std::uint32_t x, std::uint32_t y) {
+    Ray& r = rays[std::size_t{y} * camera.width + x];
+    const V3 dir = camera.direction(x + 0.5, y + 0.5);
+    double t0, t1;
+    if (!scene_.clip(camera.eye, dir, &t0, &t1)) {
+      r.status = 2;
+      return;
+    }
+    r.t_base = t0 + 0.5 * scene_.level(0).step;
+    r.level = 0;
+  });
+}
+
+bool GuidedRenderer::finished() const {
+  for (const Ray& r : rays_->rays)
+    if (r.status == 0) return false;
+  return true;
+}
+
+FrameCounters GuidedRenderer::render_frame(const brickfmt::BrickPool& pool, brickfmt::MissingBrickSet& missing,
+                                           brickfmt::MissingBrickSet* first_missing, Image& out) {
+  out.resize(camera_.width, camera_.height);
+  tbb::combinable<FrameCounters> counters;
+  const double per_t = camera_.pixel_angle() * std::exp2(settings_.lod_bias);
+  const std::size_t levels = scene_.level_count();
+  const std::uint32_t comp = settings_.component;
+  auto& rays = rays_->rays;
+  for_each_tile(camera_.width, camera_.height, [&](std::uint32_t px, std::uint32_t py) {
+    const std::size_t pixel = std::size_t{py} * camera_.width + px;
+    Ray& ray = rays[pixel];
+    float* rgb = &out.rgb[pixel * 3];
+    if (ray.status != 0) {
+      resolve(ray.acc, tf_, settings_, rgb);
+      rays_->shown[pixel] = ray.acc;
+      return;
+    }
+    FrameCounters& fc = counters.local();
+    ++fc.rays;
+    const V3 dir = camera_.direction(px + 0.5, py + 0.5);
+    double t0, t1;
+    scene_.clip(camera_.eye, dir, &t0, &t1);
+    Ray work = ray;
+    bool missed = false;
+    Ray resume;
+    auto report = [&](std::size_t k, std::uint64_t idx) {
+      ++fc.reports;
+      if (!missing.insert(brickfmt::pack_brick_key(k, idx))) ++fc.report_failures;
+    };
+    bool done = false;
+    while (!done) {
+      double step = scene_.level(work.level).step;
+      double t = work.t_base + static_cast<double>(work.i) * step;
+      if (t >= t1) break;
+      const std::size_t k = std::min(selector_.select(t * per_t), levels - 1);
+      if (static_cast<std::int32_t>(k) != work.level) {  // the level changes: a new lattice from here
+        work.level = static_cast<std::int32_t>(k);
+        work.t_base = t;
+        work.i = 0;
+        step = scene_.level(k).step;
+      }
+      const V3 p = camera_.eye + dir * t;
+      const LevelFrame& lf = scene_.level(k);
+      double v[3];
+      to_voxel(lf, p, v);
+      brickfmt::Vec3u pos;
+      for (int a = 0; a < 3; ++a)
+        pos[a] = static_cast<std::uint64_t>(
+            std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((v[a] + 0.5) / lf.inner[a])), 0, lf.grid[a] - 1));
+      const std::uint64_t idx = pos[0] + lf.grid[0] * (pos[1] + lf.grid[1] * pos[2]);
+      // The brick's cell box in world units.
+      V3 blo, bhi;
+      for (int a = 0; a < 3; ++a) {
+        const auto b = static_cast<std::int64_t>(pos[a]);
+        blo[a] = lf.origin[a] + (static_cast<double>(b * lf.inner[a]) - 0.5) * lf.spacing[a];
+        bhi[a] = lf.origin[a] + (static_cast<double>(std::min((b + 1) * lf.inner[a], lf.dims[a])) - 0.5) * lf.spacing[a];
+      }
+      const double t_brick = box_exit(camera_.eye, dir, blo, bhi);
+      const brickfmt::BrickRange range = source_.range(k, pos, comp);
+      bool empty = false;
+      switch (settings_.mode) {
+        case RenderMode::kDvr: empty = tf_.max_alpha(range.min, range.max) <= 0; break;
+        case RenderMode::kMip: empty = !(range.max > work.acc.mip); break;
+        case RenderMode::kIso: empty = !(range.min <= settings_.iso && settings_.iso <= range.max); break;
+      }
+      if (empty) {
+        const double n = std::ceil((t_brick - t) / step);
+        work.i += n >= 1 ? static_cast<std::uint64_t>(n) : 1;
+        ++work.acc.skipped;
+        ++fc.bricks_skipped;
+        work.acc.prev = std::numeric_limits<float>::quiet_NaN();
+        continue;
+      }
+      const float* data = pool.lookup(k, idx);
+      std::size_t use = k;
+      brickfmt::Vec3u use_pos = pos;
+      double t_end = std::min({t_brick, t1, level_end_t_[k]});
+      if (!data) {
+        report(k, idx);
+        if (!missed) {
+          missed = true;
+          resume = work;
+          if (first_missing) (void)first_missing->insert(brickfmt::pack_brick_key(k, idx));
+        }
+        // Algorithm 1, line 6: the finest coarser resident level (the coarsest is pinned).
+        for (std::size_t kk = k + 1; kk < levels && !data; ++kk) {
+          const LevelFrame& cf = scene_.level(kk);
+          double cv[3];
+          to_voxel(cf, p, cv);
+          brickfmt::Vec3u cp;
+          for (int a = 0; a < 3; ++a)
+            cp[a] = static_cast<std::uint64_t>(std::clamp<std::int64_t>(
+                static_cast<std::int64_t>(std::floor((cv[a] + 0.5) / cf.inner[a])), 0, cf.grid[a] - 1));
+          const std::uint64_t cidx = cp[0] + cf.grid[0] * (cp[1] + cf.grid[1] * cp[2]);
+          data = pool.lookup(kk, cidx);
+          if (data) {
+            use = kk;
+            use_pos = cp;
+          } else if (strategy_ == RequestStrategy::kGreedy) {
+            report(kk, cidx);
+          }
+        }
+        if (!data) {  // nothing resident here at all: skip the brick unseen
+          const double n = std::ceil((t_brick - t) / step);
+          work.i += n >= 1 ? static_cast<std::uint64_t>(n) : 1;
+          continue;
+        }
+      }
+      const LevelFrame& uf = scene_.level(use);
+      const brickfmt::Vec3u sd = source_.brick_dims(use, use_pos);
+      Grid g{data,
+             static_cast<std::int64_t>(sd[0]),
+             static_cast<std::int64_t>(sd[1]),
+             static_cast<std::int64_t>(sd[2]),
+             static_cast<std::int64_t>(use_pos[0]) * uf.inner[0] - uf.ghost,
+             static_cast<std::int64_t>(use_pos[1]) * uf.inner[1] - uf.ghost,
+             static_cast<std::int64_t>(use_pos[2]) * uf.inner[2] - uf.ghost};
+      // Sample at least once: the point lies in (or on the face of) this brick.
+      do {
+        const V3 q = camera_.eye + dir * t;
+        double uv[3];
+        to_voxel(uf, q, uv);
+        if (take_sample(work.acc, g, uf, uv, camera_.eye, dir, t, tf_, settings_)) {
+          done = true;
+          break;
+        }
+        ++work.i;
+        t = work.t_base + static_cast<double>(work.i) * step;
+      } while (t < t_end);
+    }
+    fc.samples += work.acc.samples - ray.acc.samples;
+    rays_->shown[pixel] = work.acc;
+    resolve(work.acc, tf_, settings_, rgb);
+    if (missed) {
+      ++fc.rays_missing;
+      ray = resume;
+    } else {
+      ray = work;
+      ray.status = 1;
+    }
+  });
+  FrameCounters total;
+  counters.combine_each([&](const FrameCounters& c) { add(total, c); });
+  return total;
+}
+
+void GuidedRenderer::classify(Image& out) const {
+  out.resize(camera_.width, camera_.height);
+  std::uint32_t most = 1;
+  for (const Accum& a : rays_->shown) most = std::max(most, a.samples);
+  for (std::size_t p = 0; p < rays_->shown.size(); ++p) {
+    const Accum& a = rays_->shown[p];
+    float* c = &out.rgb[p * 3];
+    const float dense = 0.35f + 0.65f * static_cast<float>(a.samples) / static_cast<float>(most);
+    if (rays_->rays[p].status == 2) {
+      c[0] = c[1] = c[2] = 0;
+    } else if (a.samples == 0) {  // only empty space: skipped
+      c[0] = 0.1f, c[1] = 0.2f, c[2] = 0.8f;
+    } else if (a.saturated) {     // terminated early
+      c[0] = 0.1f, c[1] = dense, c[2] = 0.1f;
+    } else {                      // sampled to the exit
+      c[0] = dense, c[1] = 0.15f, c[2] = 0.1f;
+    }
+  }
+}
+
+// ---------------------------------------------------------------- reference
+
+ReferenceRenderer::ReferenceRenderer(const brickfmt::FileDescription& d,
+                                     std::span<const brickfmt::LevelGeometry> levels, std::vector<float> level0,
+                                     const TransferFunction& tf, const RenderSettings& s)
+    : scene_(d, levels.first(1), levels.front().dims, 0, s), voxels_(std::move(level0)), tf_(tf), settings_(s) {}
+
+FrameCounters ReferenceRenderer::render(const Camera& camera, Image& out) const {
+  out.resize(camera.width, camera.height);
+  const LevelFrame& lf = scene_.level(0);
+  const Grid g{voxels_.data(), lf.dims[0], lf.dims[1], lf.dims[2], 0, 0, 0};
+  tbb::combinable<FrameCounters> counters;
+  for_each_tile(camera.width, camera.height, [&](std::uint32_t px, std::uint32_t py) {
+    float* rgb = &out.rgb[(std::size_t{py} * camera.width + px) * 3];
+    const V3 dir = camera.direction(px + 0.5, py + 0.5);
+    double t0, t1;
+    Accum acc;
+    if (scene_.clip(camera.eye, dir, &t0, &t1)) {
+      ++counters.local().rays;
+      const double base = t0 + 0.5 * lf.step;
+      for (std::uint64_t i = 0;; ++i) {
+        const double t = base + static_cast<double>(i) * lf.step;
+        if (t >= t1) break;
+        double v[3];
+        to_voxel(lf, camera.eye + dir * t, v);
+        if (take_sample(acc, g, lf, v, camera.eye, dir, t, tf_, settings_)) break;
+      }
+      counters.local().samples += acc.samples;
+    }
+    resolve(acc, tf_, settings_, rgb);
+  });
+  FrameCounters total;
+  counters.combine_each([&](const FrameCounters& c) { add(total, c); });
+  return total;
+}
+
+}  // namespace brickview
