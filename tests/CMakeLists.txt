@@ -3,16 +3,16 @@ include(GoogleTest)
 
 file(GLOB BRICKFMT_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(brickfmt_tests ${BRICKFMT_UNIT_TESTS})
-# The spec reader (unit/spec_reader_test.cpp) decodes payloads itself, straight from the codec libraries.
+# The spec reader (unit/spec_reader_test.cpp) decodes payloads itself, straight from the codec libraries (zfp included).
 target_link_libraries(brickfmt_tests PRIVATE brickfmt brick_importers brickfmt_layout GTest::gtest GTest::gtest_main ZLIB::ZLIB TBB::tbb Threads::Threads
-  PkgConfig::LZ4 PkgConfig::ZSTD BZip2::BZip2)
+  PkgConfig::LZ4 PkgConfig::ZSTD BZip2::BZip2 ${ZFP_LIBRARY})
 # The netCDF, HDF5 and image-stack tests write their fixtures with the real libraries.
 target_link_libraries(brickfmt_tests PRIVATE PkgConfig::NETCDF hdf5::hdf5 OpenImageIO::OpenImageIO)
 # The DICOM tests write their series with GDCM, and check brick-convert's privacy filter on them.
 find_package(GDCM REQUIRED)
 target_link_libraries(brickfmt_tests PRIVATE gdcmMSFF gdcmDSED gdcmCommon)
 target_sources(brickfmt_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/converter/metadata_privacy.cpp)
-target_include_directories(brickfmt_tests PRIVATE ${XXHASH_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${PROJECT_SOURCE_DIR}/tools/converter ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(brickfmt_tests PRIVATE ${XXHASH_INCLUDE_DIRS} ${ZFP_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${PROJECT_SOURCE_DIR}/tools/converter ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(brickfmt_tests PRIVATE ${BRICKFMT_WARNINGS})
 gtest_discover_tests(brickfmt_tests DISCOVERY_TIMEOUT 60)
 

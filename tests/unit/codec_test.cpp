@@ -270,7 +270,9 @@ TEST(CodecSpecText, RejectsOtherForms) {
 TEST(CodecSpecText, NamesIdsAndDefaults) {
   CodecId id;
   for (std::uint8_t i = 0; i <= 4; ++i) ASSERT_TRUE(codec_id_from_u8(i, &id));
-  EXPECT_FALSE(codec_id_from_u8(5, &id));
+  EXPECT_TRUE(codec_id_from_u8(5, &id));  // zfp (format 1.2)
+  EXPECT_EQ(id, CodecId::kZfp);
+  EXPECT_FALSE(codec_id_from_u8(6, &id));
   EXPECT_FALSE(codec_id_from_u8(255, &id));
   EXPECT_STREQ(codec_name(CodecId::kLz4hc), "lz4hc");
   EXPECT_EQ(default_codec_level(CodecId::kNone), 0);

@@ -5,12 +5,16 @@
 // (against the §6 schedule), records, histograms (recomputed), metadata; every brick is
 // decoded through the §8 pipeline and compared with Reader::read_brick; ghosts against the
 // §7 clamp rule; min/max against §9.1; coarse levels against §10; payload order against §11.
+// Lossy files (format 1.2): zfp payloads decoded with libzfp and quantised ones by the
+// §8.6 formula, the §4.6 tag-2 bounds checked against the input, min/max and histograms
+// against the decoded voxels.
 #include <gtest/gtest.h>
 
 #define XXH_INLINE_ALL
 #include <bzlib.h>
 #include <lz4.h>
 #include <xxhash.h>
+#include <zfp.h>
 #include <zstd.h>
 
 #include <algorithm>
@@ -129,6 +133,14 @@ struct File {
     Bytes records;  // per level, per small brick (scanline): min[c] then max[c], 8 bytes each
   };
   std::vector<SubStats> sub_stats;  // §4.6 section tag 1 (format ≥ 1.1)
+  struct Lossy {
+    u8 method = 0, bits = 0;
+    double nominal = 0, max_error = 0;
+    u64 lossy_bricks = 0;
+    std::vector<double> level_error;
+  };
+  bool has_lossy = false;
+  Lossy lossy;  // §4.6 section tag 2 (format ≥ 1.2)
   u64 index_end = 0;  // file offset just past the last index byte
 
   u64 scalar() const { return kScalarSize[h.type]; }
@@ -216,7 +228,7 @@ ParseError parse_file(const Bytes& file, File* f) {
   c.get(&h.record_count);
   if (!c.get(&h.reserved64)) return corrupt("H1: short header");
   if (c.pos() != 128) return corrupt("header is not 128 bytes");
-  if (h.type > 9 || h.comps < 1 || h.comps > 4 || h.layout > 3 || h.downsample > 5 || h.codec > 4)
+  if (h.type > 9 || h.comps < 1 || h.comps > 4 || h.layout > 3 || h.downsample > 5 || h.codec > 5)
     return corrupt("H2: ids");
   if (h.reserved8 != 0 || h.reserved64 != 0) return corrupt("H3: reserved header bytes");
   if (h.record_bytes != 32 + 16u * h.comps) return corrupt("H4: record_bytes");
@@ -267,6 +279,7 @@ ParseError parse_file(const Bytes& file, File* f) {
   // §4.3 brick records
   if (c.remaining() / h.record_bytes < h.record_count) return corrupt("R1: records");
   const u64 s = f->scalar();
+  u64 lossy_records = 0;
   for (std::size_t k = 0; k < f->levels.size(); ++k) {
     const Level& lv = f->levels[k];
     for (u64 local = 0; local < lv.bricks(); ++local) {
@@ -281,12 +294,22 @@ ParseError parse_file(const Bytes& file, File* f) {
       c.get(&r.reserved);
       for (u32 j = 0; j < h.comps; ++j) c.get(&r.min[j]);
       for (u32 j = 0; j < h.comps; ++j) c.get(&r.max[j]);
-      if (r.codec > 4) return corrupt("R2: codec");
-      if (r.reserved != 0 || (r.filters & ~1u) != 0 || (r.flags & ~1u) != 0) return corrupt("R2: reserved bits");
+      if (r.codec > 5) return corrupt("R2: codec");
+      if (r.reserved != 0 || (r.filters & ~7u) != 0 || (r.flags & ~1u) != 0) return corrupt("R2: reserved bits");
+      const bool lossy_record = r.codec == 5 || (r.filters & 6u) != 0;
+      if (lossy_record) {  // R5 (1.2): float types only; zfp without filters; one quantisation width
+        if (sb.minor < 2 || !type_is_float(h.type)) return corrupt("R5: lossy record in this file");
+        if (r.codec == 5 && r.filters != 0) return corrupt("R5: zfp with filters");
+        if ((r.filters & 6u) == 6u) return corrupt("R5: both widths");
+        ++lossy_records;
+      }
       for (u32 j = 0; j < h.comps; ++j)
         for (u64 b = s; b < 8; ++b)
           if (r.min[j][b] != 0 || r.max[j][b] != 0) return corrupt("R2: slot padding");
-      const u64 raw = brick_geometry(*f, lv, local).stored_voxels() * f->voxel_bytes();
+      // §8: the length the codec decodes to (quantised: 16·C + voxels·C·w bytes).
+      const u64 box = brick_geometry(*f, lv, local).stored_voxels();
+      const u64 w = (r.filters & 2u) ? 1 : (r.filters & 4u) ? 2 : 0;
+      const u64 raw = w ? 16 * h.comps + box * h.comps * w : box * f->voxel_bytes();
       if (r.flags & 1u) {
         if (r.offset != 0 || r.stored != 0 || r.codec != 0 || r.filters != 0) return corrupt("R3: constant brick");
         for (u32 j = 0; j < h.comps; ++j)
@@ -336,6 +359,28 @@ ParseError parse_file(const Bytes& file, File* f) {
       if (reserved != 0) return corrupt("X1: reserved");
       std::string payload;
       c.get_bytes(length, &payload);
+      if (tag == 2) {  // §4.6 tag 2: lossy coding
+        if (f->has_lossy) return corrupt("X3: two lossy sections");
+        if (payload.size() != 32 + 8 * f->levels.size()) return corrupt("X3: lossy section length");
+        File::Lossy& l = f->lossy;
+        l.method = static_cast<u8>(payload[0]);
+        l.bits = static_cast<u8>(payload[1]);
+        for (int b = 2; b < 8; ++b)
+          if (payload[b] != 0) return corrupt("X3: reserved");
+        std::memcpy(&l.nominal, payload.data() + 8, 8);
+        std::memcpy(&l.max_error, payload.data() + 16, 8);
+        std::memcpy(&l.lossy_bricks, payload.data() + 24, 8);
+        l.level_error.resize(f->levels.size());
+        std::memcpy(l.level_error.data(), payload.data() + 32, 8 * f->levels.size());
+        if (!(l.method == 1 && l.bits == 0) && !(l.method == 2 && (l.bits == 8 || l.bits == 16)))
+          return corrupt("X3: method/bits");
+        bool ok = std::isfinite(l.nominal) && l.nominal >= 0 && std::isfinite(l.max_error) && l.max_error >= 0;
+        if (l.method == 1) ok = ok && l.nominal > 0;
+        for (double e : l.level_error) ok = ok && std::isfinite(e) && e >= 0 && e <= l.max_error;
+        if (!ok) return corrupt("X3: bounds");
+        f->has_lossy = true;
+        continue;
+      }
       if (tag != 1) continue;  // unknown sections are skipped
       File::SubStats t;
       if (payload.size() < 16) return corrupt("X2: sub-brick header");
@@ -354,6 +399,7 @@ ParseError parse_file(const Bytes& file, File* f) {
     }
   }
   if (c.remaining() != 0) return corrupt("E1: bytes after the metadata (and sections)");
+  if (lossy_records != (f->has_lossy ? f->lossy.lossy_bricks : 0)) return corrupt("X3: lossy brick count");
   f->index_end = sb.index_offset + c.pos();
   return {};
 }
@@ -367,19 +413,67 @@ void unshuffle(const Bytes& in, Bytes& out, u64 s) {
     for (u64 i = 0; i < m; ++i) out[i * s + b] = in[b * m + i];
 }
 
+// §8.5 zfp: u32 stream lengths (one per component), then per component one zfp stream
+// with a full header (fixed-accuracy mode, field = the stored box, the component's
+// scalars), which decodes into that component of the raw bytes.
+std::string decode_zfp(const File& f, const Brick& geo, const u8* src, u64 stored, Bytes* raw_out) {
+  const u64 C = f.h.comps;
+  if (stored < 4 * C) return "B4: zfp length table";
+  u64 total = 4 * C;
+  std::vector<u32> lengths(C);
+  for (u64 j = 0; j < C; ++j) {
+    std::memcpy(&lengths[j], src + 4 * j, 4);
+    total += lengths[j];
+  }
+  if (total != stored) return "B4: zfp lengths";
+  u64 at = 4 * C;
+  for (u64 j = 0; j < C; ++j) {
+    // zfp reads whole 64-bit words and trusts its stream: decode from an aligned copy with
+    // a generous zero tail (this reader is for tests; the library sizes it by zfp's maximum).
+    std::vector<u64> words(lengths[j] / 8 + 1 + geo.stored_voxels() * 2 + 64, 0);
+    std::memcpy(words.data(), src + at, lengths[j]);
+    at += lengths[j];
+    bitstream* bs = stream_open(words.data(), words.size() * 8);
+    zfp_stream* zs = zfp_stream_open(bs);
+    zfp_field* field = zfp_field_alloc();
+    std::string err;
+    if (zfp_read_header(zs, field, ZFP_HEADER_FULL) == 0) err = "B4: zfp header";
+    else if (field->type != (f.h.type == 8 ? zfp_type_float : zfp_type_double)) err = "B4: zfp type";
+    else if (field->nx != geo.stored_ext[0] || field->ny != geo.stored_ext[1] || field->nz != geo.stored_ext[2] || field->nw != 0)
+      err = "B4: zfp extent";
+    else if (zfp_stream_compression_mode(zs) != zfp_mode_fixed_accuracy) err = "B4: zfp mode";
+    if (err.empty()) {
+      const std::ptrdiff_t c = static_cast<std::ptrdiff_t>(C);
+      const std::ptrdiff_t nx = static_cast<std::ptrdiff_t>(geo.stored_ext[0]), ny = static_cast<std::ptrdiff_t>(geo.stored_ext[1]);
+      zfp_field_set_pointer(field, raw_out->data() + j * f.scalar());
+      zfp_field_set_stride_3d(field, c, c * nx, c * nx * ny);
+      if (zfp_decompress(zs, field) != lengths[j]) err = "B4: zfp stream length";
+    }
+    zfp_field_free(field);
+    zfp_stream_close(zs);
+    stream_close(bs);
+    if (!err.empty()) return err;
+  }
+  return "";
+}
+
 // The raw bytes of a brick (stored box, x fastest, components interleaved), or an error.
 std::string decode_brick(const File& f, const Bytes& file, std::size_t k, u64 local, Bytes* raw_out) {
   const Level& lv = f.levels[k];
   const Record& r = f.records[lv.first + local];
-  const u64 raw = brick_geometry(f, lv, local).stored_voxels() * f.voxel_bytes();
-  raw_out->assign(raw, 0);
+  const u64 full = brick_geometry(f, lv, local).stored_voxels() * f.voxel_bytes();
+  raw_out->assign(full, 0);
   if (r.flags & 1u) {  // §9.2: repeat the one voxel
-    for (u64 i = 0; i < raw; i += f.voxel_bytes())
+    for (u64 i = 0; i < full; i += f.voxel_bytes())
       for (u32 j = 0; j < f.h.comps; ++j) std::memcpy(raw_out->data() + i + j * f.scalar(), r.min[j].data(), f.scalar());
     return "";
   }
   const u8* src = file.data() + r.offset;
   if (xxh3(src, r.stored) != r.checksum) return "B1: checksum";
+  const Brick geo = brick_geometry(f, lv, local);
+  if (r.codec == 5) return decode_zfp(f, geo, src, r.stored, raw_out);
+  const u64 w = (r.filters & 2u) ? 1 : (r.filters & 4u) ? 2 : 0;
+  const u64 raw = w ? 16 * f.h.comps + geo.stored_voxels() * f.h.comps * w : full;  // what the codec decodes to
   Bytes filtered(raw);
   switch (r.codec) {
     case 0:
@@ -416,10 +510,38 @@ std::string decode_brick(const File& f, const Bytes& file, std::size_t k, u64 lo
     default:
       return "B2: codec";
   }
+  Bytes unfiltered;
   if (r.filters & 1u) {
-    unshuffle(filtered, *raw_out, f.scalar());
+    unshuffle(filtered, unfiltered, w ? w : f.scalar());
   } else {
-    *raw_out = std::move(filtered);
+    unfiltered = std::move(filtered);
+  }
+  if (!w) {
+    *raw_out = std::move(unfiltered);
+    return "";
+  }
+  // §8.6: per component f64 offset and scale, then codes; decoded = offset + (code × scale)
+  // in binary64, each operation rounded to nearest, then rounded to the voxel type.
+  const u64 n = geo.stored_voxels(), C = f.h.comps;
+  raw_out->assign(full, 0);
+  for (u64 j = 0; j < C; ++j) {
+    double offset, scale;
+    std::memcpy(&offset, unfiltered.data() + 16 * j, 8);
+    std::memcpy(&scale, unfiltered.data() + 16 * j + 8, 8);
+    if (!std::isfinite(offset) || !std::isfinite(scale) || scale < 0) return "B3: scale/offset";
+    for (u64 i = 0; i < n; ++i) {
+      const u8* q = unfiltered.data() + 16 * C + (i * C + j) * w;
+      const u32 code = w == 1 ? q[0] : u32(q[0]) | (u32(q[1]) << 8);
+      const double product = static_cast<double>(code) * scale;
+      const double value = offset + product;
+      u8* out = raw_out->data() + (i * C + j) * f.scalar();
+      if (f.h.type == 8) {
+        const float v32 = static_cast<float>(value);
+        std::memcpy(out, &v32, 4);
+      } else {
+        std::memcpy(out, &value, 8);
+      }
+    }
   }
   return "";
 }
@@ -921,7 +1043,7 @@ TEST_P(SpecReader, ParsesAndCrossChecksTheLibrary) {
   const ParseError err = parse_file(bytes, &f);
   ASSERT_FALSE(err) << err.what;
   EXPECT_EQ(f.sb.major, 1);
-  EXPECT_EQ(f.sb.minor, 1);
+  EXPECT_EQ(f.sb.minor, 2);
   // §2: padding to a multiple of 4096, zero-filled; payloads back to back.
   EXPECT_EQ(f.index_end, f.sb.index_offset + f.sb.index_bytes);
   EXPECT_EQ(f.sb.payload_offset, (f.index_end + 4095) / 4096 * 4096);
@@ -1321,8 +1443,9 @@ TEST(SpecReaderVectors, WorkedLevelSchedules) {
   }
 }
 
-// §1 versions and reserved fields: the spec reader and the library agree on what to reject.
-TEST(SpecReaderVectors, VersionAndReservedRules) {
+// A small uint16 file (9×7×5, 4³ bricks) built through the public API: the raw material
+// of the byte-editing tests below.
+Bytes build_small_u16(const TempDir& dir, CodecSpec codec) {
   VolumeDesc desc;
   desc.dims = {9, 7, 5};
   desc.type = VoxelType::kU16;
@@ -1331,22 +1454,31 @@ TEST(SpecReaderVectors, VersionAndReservedRules) {
   MemorySource source(desc, testing::to_bytes(v));
   BuildOptions opt;
   opt.brick_inner = {4, 4, 4};
-  TempDir dir;
-  ASSERT_TRUE(build_file(source, opt, dir.file("v.brick")));
-  const Bytes good = read_all(dir.file("v.brick"));
+  opt.codec = codec;
+  EXPECT_TRUE(build_file(source, opt, dir.file("v.brick")));
+  return read_all(dir.file("v.brick"));
+}
 
-  auto write = [&](const Bytes& b) {
-    std::ofstream out(dir.file("m.brick"), std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
-  };
-  auto reseal = [](Bytes& b) {  // recompute both checksums after an edit
-    u64 index_bytes;
-    std::memcpy(&index_bytes, b.data() + 24, 8);
-    const u64 ic = XXH3_64bits(b.data() + 64, index_bytes);
-    std::memcpy(b.data() + 32, &ic, 8);
-    const u64 sc = XXH3_64bits(b.data(), 56);
-    std::memcpy(b.data() + 56, &sc, 8);
-  };
+void write_bytes(const std::string& path, const Bytes& b) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+}
+
+// Recomputes both checksums after an edit.
+void reseal(Bytes& b) {
+  u64 index_bytes;
+  std::memcpy(&index_bytes, b.data() + 24, 8);
+  const u64 ic = XXH3_64bits(b.data() + 64, index_bytes);
+  std::memcpy(b.data() + 32, &ic, 8);
+  const u64 sc = XXH3_64bits(b.data(), 56);
+  std::memcpy(b.data() + 56, &sc, 8);
+}
+
+// §1 versions and reserved fields: the spec reader and the library agree on what to reject.
+TEST(SpecReaderVectors, VersionAndReservedRules) {
+  TempDir dir;
+  const Bytes good = build_small_u16(dir, CodecSpec{CodecId::kLz4, 0});
+  auto write = [&](const Bytes& b) { write_bytes(dir.file("m.brick"), b); };
   File f;
   // Unknown major: unsupported, even though the checksum no longer matches.
   Bytes b = good;
@@ -1367,12 +1499,13 @@ TEST(SpecReaderVectors, VersionAndReservedRules) {
   write(b);
   EXPECT_TRUE(Reader::open(dir.file("m.brick")));
   // Reserved bytes: superblock flags, header byte 99, header bytes 120..127, a record's
-  // reserved u32, filter bit 1, flag bit 1, a min slot's padding: all rejected as corrupt.
+  // reserved u32, filter bit 3, flag bit 1, a min slot's padding: all rejected as corrupt.
+  // (Filter bits 1 and 2, quantisation, exist from 1.2 on: on this uint16 file they are corrupt too.)
   const std::size_t records = 64 + 128 + 128 * f.levels.size();
   for (std::size_t at : {std::size_t{12}, std::size_t{64 + 99}, std::size_t{64 + 127}, records + 28, records + 26,
                          records + 27, records + 32 + 7}) {
     b = good;
-    b[at] |= (at == records + 26 || at == records + 27) ? 2 : 1;
+    b[at] |= at == records + 26 ? 8 : at == records + 27 ? 2 : 1;
     reseal(b);
     File g;
     const ParseError pe = parse_file(b, &g);
@@ -1391,6 +1524,218 @@ TEST(SpecReaderVectors, VersionAndReservedRules) {
     write(b);
     EXPECT_FALSE(Reader::open(dir.file("m.brick")));
   }
+}
+
+// Format 1.2 lossy files, read with this reader alone: zfp payloads through libzfp and
+// quantised ones through the §8.6 formula must give the library's bytes; every decoded
+// voxel must lie within the §4.6 tag-2 bounds of the lossless file's (which the cases
+// above check against the spec) — and reach them exactly; min/max (§9.1) and the level
+// histograms (§9.4) must describe the decoded voxels.
+struct LossyCase {
+  const char* name;
+  int type;  // 8 or 9
+  u32 comps;
+  u64 dims[3];
+  u32 inner, ghost;
+  CodecSpec codec;
+  u32 quantize;
+  bool specials;
+};
+
+template <class T>
+std::vector<std::byte> lossy_volume(const LossyCase& lc) {
+  const u64 n = lc.dims[0] * lc.dims[1] * lc.dims[2] * lc.comps;
+  std::vector<T> v(n);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> noise(-1.0, 1.0);
+  for (u64 i = 0; i < n; ++i) {
+    const u64 voxel = i / lc.comps, x = voxel % lc.dims[0], y = voxel / lc.dims[0] % lc.dims[1], z = voxel / lc.dims[0] / lc.dims[1];
+    const double smooth = std::sin(0.3 * double(x)) * std::cos(0.2 * double(y)) + 0.05 * double(z) + double(i % lc.comps);
+    v[i] = static_cast<T>(x < lc.dims[0] / 2 ? smooth : smooth + 0.01 * noise(rng));
+  }
+  if (lc.specials) {
+    v[0] = std::numeric_limits<T>::quiet_NaN();
+    v[n / 2] = std::numeric_limits<T>::infinity();
+    v[n - 1] = -std::numeric_limits<T>::infinity();
+  }
+  std::vector<std::byte> b(n * sizeof(T));
+  std::memcpy(b.data(), v.data(), b.size());
+  return b;
+}
+
+void PrintTo(const LossyCase& c, std::ostream* os) { *os << c.name; }
+
+class SpecReaderLossy : public ::testing::TestWithParam<LossyCase> {};
+
+TEST_P(SpecReaderLossy, DecodesFromTheSpecAndKeepsTheRecordedBounds) {
+  const LossyCase& lc = GetParam();
+  VolumeDesc desc;
+  desc.dims = {lc.dims[0], lc.dims[1], lc.dims[2]};
+  desc.type = lc.type == 8 ? VoxelType::kF32 : VoxelType::kF64;
+  desc.components = lc.comps;
+  const auto data = lc.type == 8 ? lossy_volume<float>(lc) : lossy_volume<double>(lc);
+  TempDir dir;
+  BuildOptions opt;
+  opt.brick_inner = {lc.inner, lc.inner, lc.inner};
+  opt.ghost = lc.ghost;
+  opt.codec = lc.codec;
+  opt.quantize_bits = lc.quantize;
+  opt.threads = 2;
+  MemorySource lossy_src(desc, data);
+  ASSERT_TRUE(build_file(lossy_src, opt, dir.file("lossy.brick")));
+  BuildOptions exact = opt;
+  exact.codec = CodecSpec{CodecId::kLz4, 0};
+  exact.quantize_bits = 0;
+  MemorySource exact_src(desc, data);
+  ASSERT_TRUE(build_file(exact_src, exact, dir.file("exact.brick")));
+
+  const Bytes bytes = read_all(dir.file("lossy.brick"));
+  File f;
+  const ParseError pe = parse_file(bytes, &f);
+  ASSERT_FALSE(pe) << pe.what;
+  EXPECT_EQ(f.sb.minor, 2);
+  ASSERT_TRUE(f.has_lossy);
+  const File::Lossy& l = f.lossy;
+  EXPECT_EQ(l.method, lc.quantize ? 2 : 1);
+  EXPECT_EQ(l.bits, lc.quantize);
+  if (!lc.quantize) {
+    EXPECT_EQ(f.h.codec, 5);
+    EXPECT_EQ(l.nominal, lc.codec.accuracy);
+  }
+  auto lib = Reader::open(dir.file("lossy.brick"));
+  auto ref = Reader::open(dir.file("exact.brick"));
+  ASSERT_TRUE(lib && ref);
+  ASSERT_EQ(lib->level_count(), f.levels.size());
+  const u64 s = f.scalar(), C = f.h.comps;
+  u64 lossy_bricks = 0;
+  double file_error = 0;
+  for (std::size_t k = 0; k < f.levels.size(); ++k) {
+    const Level& lv = f.levels[k];
+    std::map<u32, u64> bins[4];
+    u64 nans[4] = {0, 0, 0, 0};
+    double level_error = 0;
+    for (u64 local = 0; local < lv.bricks(); ++local) {
+      const Record& r = f.records[lv.first + local];
+      const Brick geo = brick_geometry(f, lv, local);
+      const Vec3u pos{local % lv.grid[0], local / lv.grid[0] % lv.grid[1], local / lv.grid[0] / lv.grid[1]};
+      Bytes mine;
+      const std::string err = decode_brick(f, bytes, k, local, &mine);
+      ASSERT_EQ(err, "") << "level " << k << " brick " << local;
+      std::vector<std::byte> theirs(mine.size()), lossless(mine.size());
+      ASSERT_TRUE(lib->read_brick(k, pos, theirs, true));
+      ASSERT_TRUE(ref->read_brick(k, pos, lossless, true));
+      ASSERT_EQ(std::memcmp(mine.data(), theirs.data(), mine.size()), 0) << "level " << k << " brick " << local;
+      const bool is_lossy = r.codec == 5 || (r.filters & 6u) != 0;
+      lossy_bricks += is_lossy;
+      // Error against the lossless file, per scalar; exact bricks are bit-identical.
+      bool special = false;
+      for (u64 i = 0; i < geo.stored_voxels() * C; ++i) {
+        const u64 a = load_bits(mine.data() + i * s, s);
+        const u64 b = load_bits(reinterpret_cast<const u8*>(lossless.data()) + i * s, s);
+        const double fb = float_value(b, f.h.type);
+        special = special || !std::isfinite(fb);
+        if (!is_lossy) {
+          ASSERT_EQ(a, b) << "an exact brick differs";
+          continue;
+        }
+        const long double e = std::fabs(static_cast<long double>(float_value(a, f.h.type)) - static_cast<long double>(fb));
+        ASSERT_LE(e, static_cast<long double>(l.level_error[k])) << "level " << k << " brick " << local << " scalar " << i;
+        if (!lc.quantize) {
+          ASSERT_LE(e, static_cast<long double>(l.nominal));
+        }
+        level_error = std::max(level_error, static_cast<double>(e));
+      }
+      if (special) {
+        EXPECT_FALSE(is_lossy) << "§8.7: a brick with NaN/±Inf is stored exactly";
+      }
+      // §9.1 min/max of the decoded stored box; §9.4 histogram of the decoded inner voxels.
+      if (!(r.flags & 1u)) {
+        for (u64 j = 0; j < C; ++j) {
+          bool seen = false;
+          u64 lo = 0, hi = 0;
+          for (u64 i = 0; i < geo.stored_voxels(); ++i) {
+            const u64 v = load_bits(mine.data() + (i * C + j) * s, s);
+            if (is_nan(v, f.h.type)) continue;
+            if (!seen || value_less(v, lo, f.h.type)) lo = v;
+            if (!seen || value_less(hi, v, f.h.type)) hi = v;
+            seen = true;
+          }
+          if (!seen) lo = hi = load_bits(mine.data() + j * s, s);
+          EXPECT_EQ(lo, load_bits(r.min[j].data(), s)) << "min, level " << k << " brick " << local;
+          EXPECT_EQ(hi, load_bits(r.max[j].data(), s)) << "max, level " << k << " brick " << local;
+        }
+      }
+      const u64 g = f.h.ghost;
+      for (u64 z = 0; z < geo.inner_ext[2]; ++z)
+        for (u64 y = 0; y < geo.inner_ext[1]; ++y)
+          for (u64 x = 0; x < geo.inner_ext[0]; ++x) {
+            const u64 i = ((z + g) * geo.stored_ext[1] + (y + g)) * geo.stored_ext[0] + (x + g);
+            for (u64 j = 0; j < C; ++j) {
+              const u64 v = load_bits(mine.data() + (i * C + j) * s, s);
+              if (is_nan(v, f.h.type)) ++nans[j]; else ++bins[j][histogram_bin(v, f.h.type)];
+            }
+          }
+    }
+    EXPECT_EQ(level_error, l.level_error[k]) << "the recorded bound is the measured maximum, level " << k;
+    file_error = std::max(file_error, level_error);
+    for (u64 j = 0; j < C; ++j) {
+      const Histogram& h = f.hist[k][j];
+      EXPECT_EQ(h.nan_count, nans[j]);
+      std::map<u32, u64> stored;
+      for (u64 b = 0; b < h.counts.size(); ++b)
+        if (h.counts[b]) stored[h.first_bin + static_cast<u32>(b)] = h.counts[b];
+      EXPECT_EQ(stored, bins[j]) << "histogram of level " << k << " component " << j;
+    }
+  }
+  EXPECT_EQ(file_error, l.max_error);
+  EXPECT_EQ(lossy_bricks, l.lossy_bricks);
+  EXPECT_GT(lossy_bricks, 0u);
+}
+
+const LossyCase kLossyCases[] = {
+    {"zfp_f32_1e-3", 8, 1, {37, 29, 23}, 8, 1, {CodecId::kZfp, 0, 1e-3}, 0, false},
+    {"zfp_f32_specials", 8, 1, {20, 20, 20}, 8, 2, {CodecId::kZfp, 0, 1e-2}, 0, true},
+    {"zfp_f64x2_1e-6", 9, 2, {17, 13, 11}, 6, 1, {CodecId::kZfp, 0, 1e-6}, 0, false},
+    {"q8_f32_zstd", 8, 1, {31, 17, 19}, 8, 1, {CodecId::kZstd, 3}, 8, true},
+    {"q16_f64x3_lz4", 9, 3, {13, 11, 7}, 5, 0, {CodecId::kLz4, 0}, 16, false},
+    {"q16_f32_none", 8, 1, {11, 7, 5}, 4, 1, {CodecId::kNone, 0}, 16, false},
+};
+INSTANTIATE_TEST_SUITE_P(Cases, SpecReaderLossy, ::testing::ValuesIn(kLossyCases),
+                         [](const ::testing::TestParamInfo<LossyCase>& p) {
+                           std::string n = p.param.name;
+                           for (char& ch : n) if (ch == '-' || ch == '.') ch = '_';
+                           return n;
+                         });
+
+// §1: an unknown codec ID is corruption in a file of this reader's minor version, and
+// "unsupported" (a newer feature) in a file of a later minor.
+TEST(SpecReaderVectors, UnknownCodecOfANewerMinorIsUnsupported) {
+  TempDir dir;
+  Bytes b = build_small_u16(dir, CodecSpec{CodecId::kNone, 0});
+  File f;
+  ASSERT_FALSE(parse_file(b, &f));
+  const std::size_t record0 = 64 + 128 + 128 * f.levels.size();
+  ASSERT_FALSE(f.records[0].flags & 1u);
+  b[record0 + 24] = 6;  // codec 6: not defined in 1.2
+  auto reseal_write = [&](Bytes& x, u16 minor) {
+    std::memcpy(x.data() + 10, &minor, 2);
+    reseal(x);
+    write_bytes(dir.file("m.brick"), x);
+  };
+  reseal_write(b, 2);
+  auto r = Reader::open(dir.file("m.brick"));
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.status().code(), ErrorCode::kCorrupt);
+  reseal_write(b, 3);
+  r = Reader::open(dir.file("m.brick"));
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.status().code(), ErrorCode::kUnsupported) << r.status().message();
+  // Codec 5 (zfp) in a file that says 1.1 is corruption: 1.1 has no zfp.
+  b[record0 + 24] = 5;
+  reseal_write(b, 1);
+  r = Reader::open(dir.file("m.brick"));
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.status().code(), ErrorCode::kCorrupt);
 }
 
 }  // namespace

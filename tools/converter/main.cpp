@@ -32,6 +32,7 @@ struct Args {
   std::uint64_t seed = 0;
   std::string memory;
   std::string sub_brick_stats = "auto";
+  std::uint32_t quantize = 0;
   unsigned threads = 0;
   bool quiet = false, json = false, fsync = false, keep_phi = false;
 };
@@ -63,6 +64,8 @@ int main(int argc, char** argv) {
                          "  brick-convert scan.raw --dims 512,512,300 --type u16 --spacing 0.7,0.7,1.25 -o scan.brick\n"
                          "  brick-convert synth:mandelbulb:1024x1024x1024:u16 -o bulb.brick --codec zstd:1 --memory 512MiB\n"
                          "  brick-convert ocean.nc --variable temp --time 3 -o temp.brick\n"
+                         "  brick-convert synth:noise:256x256x256:f32 -o noise.brick --codec zfp:accuracy=1e-3   (lossy)\n"
+                         "  brick-convert sim.h5 -o sim.brick --quantize 16 --codec zstd:3                        (lossy)\n"
                          "  brick-convert cells.h5 --dataset /t0/channel1 -o cells.brick\n"
                          "  brick-convert 'slices/img_*.tif' -o stack.brick\n"
                          "  brick-convert /path/to/series/ -o ct.brick --series 2\n\n") +
@@ -95,14 +98,22 @@ int main(int argc, char** argv) {
   raw->add_option("--spacing", a.spacing, "X,Y,Z voxel spacing (default 1,1,1, or the header's)");
   app.add_option("--brick", a.brick, "inner brick size: N or X,Y,Z (default 64)");
   app.add_option("--ghost", a.ghost, "ghost voxels on each side, 0..4 (default 1)");
-  app.add_option("--codec", a.codec, "none | lz4 | lz4hc[:1-12] | zstd[:1-22] | bzip2[:1-9] (default lz4)");
+  app.add_option("--codec", a.codec,
+                 "none | lz4 | lz4hc[:1-12] | zstd[:1-22] | bzip2[:1-9] (default lz4), or, lossy and for float32/float64\n"
+                 "only, zfp:accuracy=TOL: zfp's fixed-accuracy mode, every decoded voxel within TOL of the original\n"
+                 "(bricks with NaN/Inf, or that zfp cannot hold within TOL, are stored exactly with lz4)");
+  app.add_option("--quantize", a.quantize,
+                 "8 | 16: lossy, float32/float64 only: each brick as 8- or 16-bit codes with its own scale and offset\n"
+                 "(error at most scale/2, scale = brick range / 255 or 65535), then --codec (lossless, e.g. zstd); bricks\n"
+                 "with NaN/Inf are stored exactly. Lossy files record their error bound (brick-inspect shows it)");
   app.add_option("--shuffle", a.shuffle, "byte shuffle before the codec: auto|on|off (default auto: per brick, when it helps)");
   app.add_option("--layout", a.layout, "brick order on disk: scanline|morton|hilbert|random (default hilbert)");
   app.add_option("--seed", a.seed, "seed for --layout random (default 0)");
   app.add_option("--filter", a.filter, "downsampling: mean|median|min|max|mode|nearest (default mean, exact)");
   app.add_option("--sub-brick-stats", a.sub_brick_stats,
                  "store min/max of smaller bricks for rebricked views: none, auto (32^3 with this file's ghost when the\n"
-                 "brick is larger), or a list like 16,32 or 16:2,32 (size[:ghost], ghost defaults to --ghost)");
+                 "brick is larger; none for lossy files), or a list like 16,32 or 16:2,32 (size[:ghost], ghost defaults\n"
+                 "to --ghost)");
   app.add_option("--memory", a.memory, "memory budget, e.g. 512MiB, 2GiB (default: min(2 GiB, RAM/4))");
   app.add_option("--threads", a.threads, "worker threads (default: all cores)");
   app.add_flag("--keep-phi", a.keep_phi, "keep header text that may identify a patient (names, IDs, dates, descriptions, file name)");
@@ -171,7 +182,11 @@ int main(int argc, char** argv) {
   }
   opt.threads = a.threads;
   opt.fsync = a.fsync;
-  if (a.sub_brick_stats == "auto") {
+  opt.quantize_bits = a.quantize;
+  const bool lossy = opt.codec.id == brickfmt::CodecId::kZfp || opt.quantize_bits != 0;
+  if (a.sub_brick_stats == "auto" && lossy) {
+    // Sub-brick tables would describe the lossless values; lossy files have none.
+  } else if (a.sub_brick_stats == "auto") {
     // Measured on 1 GiB of CT-like u16 with lz4 on one thread: one 32^3 table costs
     // ~7% CPU (0.2 s of 2.8 s user) and 0.06% of the file (16,32: ~40% CPU), and lets
     // a renderer skip empty space at 32^3 granularity without decoding.
@@ -211,7 +226,8 @@ int main(int argc, char** argv) {
   opt.extra_metadata = {{"converter", std::string("brick-convert ") + brickfmt::library_version()},
                         {"converter_settings", "brick=" + a.brick + " ghost=" + std::to_string(a.ghost) + " codec=" +
                                                    brickfmt::to_string(opt.codec) + " shuffle=" + a.shuffle +
-                                                   " layout=" + a.layout + " filter=" + a.filter}};
+                                                   " layout=" + a.layout + " filter=" + a.filter +
+                                                   (opt.quantize_bits ? " quantize=" + std::to_string(opt.quantize_bits) : "")}};
   if (!a.keep_phi && filtered.withheld() > 0) {
     opt.extra_metadata.emplace_back("withheld_metadata", std::to_string(filtered.withheld()) +
                                                              " source field(s) that may identify a patient (convert with --keep-phi to keep them)");

@@ -1,6 +1,7 @@
 // --check-levels: recomputes every coarse level from level 0 by the filter's
 // definition over each voxel's whole level-0 footprint (spec/FORMAT.md
-// §Downsampling), independently of the builder's cascade, and compares.
+// §Downsampling), independently of the builder's cascade, and compares; in a
+// lossy file (format 1.2), within the error bounds the file records.
 // Streams level 0 one brick row of slices at a time.
 #include <cmath>
 #include <cstring>
@@ -51,6 +52,11 @@ template <class T>
 class LevelChecker {
  public:
   LevelChecker(const Reader& r, std::size_t k) : r_(r), k_(k), lv_(r.level(k)), comps_(r.description().volume.components) {
+    // A lossy file: level 0 decodes within e0 of its lossless values and level k within
+    // e_k of the cascade's; mean, min, max and nearest move by at most e0 when their
+    // inputs do, so the file's level k lies within e_k + e0 of the definition applied
+    // to the decoded level 0 (plus the roundings, allowed as two ulps).
+    if (const auto& l = r.description().lossy) tolerance_ = l->level_max_abs_error.at(k) + l->level_max_abs_error.at(0);
     acc_.resize(lv_.dims[0] * lv_.dims[1] * comps_);
     expected_.resize(lv_.dims[0] * lv_.dims[1] * std::min<std::uint64_t>(r.description().brick_inner[2], lv_.dims[2]) * comps_);
   }
@@ -91,6 +97,7 @@ class LevelChecker {
 
   std::uint64_t mismatches() const { return mismatches_; }
   std::uint64_t inexact_floats() const { return inexact_; }
+  std::uint64_t within_lossy_bound() const { return within_bound_; }
   const std::string& first_problem() const { return first_; }
   std::uint64_t checked() const { return checked_; }
 
@@ -143,6 +150,14 @@ class LevelChecker {
           ++inexact_;
           continue;
         }
+        if (tolerance_ >= 0) {
+          const long double big = std::max(std::fabs(static_cast<long double>(want)), std::fabs(static_cast<long double>(have)));
+          const long double ulp = static_cast<long double>(std::nextafter(static_cast<T>(big), std::numeric_limits<T>::infinity())) - big;
+          if (std::fabs(static_cast<long double>(have) - static_cast<long double>(want)) <= tolerance_ + 2 * ulp) {
+            ++within_bound_;
+            continue;
+          }
+        }
       }
       if (mismatches_++ == 0) {
         const std::size_t v = i / comps_;
@@ -160,7 +175,8 @@ class LevelChecker {
   std::uint32_t comps_;
   std::vector<Acc<T>> acc_;
   std::vector<T> expected_;
-  std::uint64_t mismatches_ = 0, inexact_ = 0, checked_ = 0;
+  std::uint64_t mismatches_ = 0, inexact_ = 0, checked_ = 0, within_bound_ = 0;
+  long double tolerance_ = -1;  // < 0: an exact file
   std::string first_;
 };
 
@@ -188,6 +204,7 @@ CheckLevelsResult check_typed(const Reader& r) {
   for (std::size_t i = 0; i < levels.size(); ++i) {
     res.voxels_checked += levels[i].checked();
     res.inexact_float_voxels += levels[i].inexact_floats();
+    res.within_lossy_bound_voxels += levels[i].within_lossy_bound();
     if (levels[i].mismatches()) {
       res.problems.push_back(std::to_string(levels[i].mismatches()) + " voxel(s) differ; first: " + levels[i].first_problem());
     }

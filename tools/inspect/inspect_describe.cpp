@@ -77,6 +77,20 @@ json describe_json(const Reader& r) {
   j["layout_seed"] = d.layout_seed;
   j["filter"] = filter_name(d.filter);
   j["file_bytes"] = r.file_bytes();
+  if (d.lossy) {
+    // The error bound the file records (format 1.2): absolute, against the lossless values.
+    const LossyInfo& l = *d.lossy;
+    json lossy = {{"method", lossy_method_name(l.method)},
+                  {"nominal_bound", l.nominal_bound},
+                  {"max_abs_error", l.max_abs_error},
+                  {"lossy_bricks", l.lossy_bricks},
+                  {"level_max_abs_error", l.level_max_abs_error}};
+    if (l.method == LossyMethod::kQuantize) lossy["bits"] = l.bits;
+    if (l.method == LossyMethod::kZfpAccuracy) lossy["tolerance"] = l.nominal_bound;
+    j["lossy"] = lossy;
+  } else {
+    j["lossy"] = nullptr;
+  }
   std::uint64_t stored = 0, bricks = 0, constant = 0;
   json levels = json::array();
   for (std::size_t k = 0; k < r.level_count(); ++k) {
@@ -122,6 +136,17 @@ void print_summary(const Reader& r, const std::string& path) {
               (unsigned long long)d.brick_inner[0], (unsigned long long)d.brick_inner[1],
               (unsigned long long)d.brick_inner[2], d.ghost, to_string(d.codec).c_str(), layout_name(d.layout),
               filter_name(d.filter));
+  if (d.lossy) {
+    const LossyInfo& l = *d.lossy;
+    if (l.method == LossyMethod::kZfpAccuracy) {
+      std::printf("  lossy     zfp fixed accuracy, tolerance %g; max |error| %g (every voxel, all levels); %llu lossy bricks\n",
+                  l.nominal_bound, l.max_abs_error, (unsigned long long)l.lossy_bricks);
+    } else {
+      std::printf("  lossy     quantized to %u bits per brick (largest scale/2 %g); max |error| %g (every voxel, all levels); "
+                  "%llu lossy bricks\n",
+                  unsigned{l.bits}, l.nominal_bound, l.max_abs_error, (unsigned long long)l.lossy_bricks);
+    }
+  }
   std::printf("  size      %s raw level 0 -> %s file, ratio %.2f; %llu bricks, %llu constant\n",
               brickcli::format_bytes(j["input_bytes"].get<std::uint64_t>()).c_str(),
               brickcli::format_bytes(r.file_bytes()).c_str(), j["compression_ratio"].get<double>(),
@@ -164,7 +189,9 @@ json bricks_json(const Reader& r) {
       }
       out.push_back({{"level", k}, {"x", i % g[0]}, {"y", (i / g[0]) % g[1]}, {"z", i / g[0] / g[1]},
                      {"offset", b.offset}, {"stored_bytes", b.stored_bytes}, {"codec", codec_name(b.codec)},
-                     {"shuffle", (b.filters & kFilterShuffle) != 0}, {"constant", b.is_constant()},
+                     {"shuffle", (b.filters & kFilterShuffle) != 0},
+                     {"quantize", (b.filters & kFilterQuantize8) ? 8 : (b.filters & kFilterQuantize16) ? 16 : 0},
+                     {"constant", b.is_constant()},
                      {"checksum", b.checksum}, {"min", d.volume.components == 1 ? mn[0] : mn},
                      {"max", d.volume.components == 1 ? mx[0] : mx}});
     }

@@ -131,6 +131,7 @@ int main(int argc, char** argv) {
     if (json) {
       nlohmann::json j{{"file", path}, {"ok", res.problems.empty()}, {"filter", brickfmt::filter_name(r.description().filter)},
                        {"voxels_checked", res.voxels_checked}, {"inexact_float_voxels", res.inexact_float_voxels},
+                       {"within_lossy_bound_voxels", res.within_lossy_bound_voxels},
                        {"problems", res.problems}};
       std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     } else {
@@ -141,6 +142,10 @@ int main(int argc, char** argv) {
                     brickfmt::filter_name(r.description().filter),
                     (unsigned long long)(res.problems.empty() ? 0 : res.problems.size()),
                     res.inexact_float_voxels ? (" (" + std::to_string(res.inexact_float_voxels) + " float voxels one ulp off the long-double reference)").c_str() : "");
+        if (res.within_lossy_bound_voxels) {
+          std::printf("%s: lossy file: %llu coarse voxels differ from the definition within the recorded error bounds\n",
+                      path.c_str(), (unsigned long long)res.within_lossy_bound_voxels);
+        }
       }
     }
     if (res.not_applicable) return kExitOk;

@@ -50,8 +50,13 @@ struct SubBrickShape {
 struct BuildOptions {
   Vec3u brick_inner{64, 64, 64};  // 1..4096 per axis; need not be cubic or a power of two
   std::uint32_t ghost = 1;        // 0..4
+  // Lossless codecs, or zfp (lossy, float data: every decoded voxel within codec.accuracy;
+  // bricks zfp cannot hold — NaN/±Inf, a missed tolerance — are stored exactly with lz4).
   CodecSpec codec{CodecId::kLz4, 0};
   ShuffleMode shuffle = ShuffleMode::kAuto;
+  // 8 or 16: lossy, float data only: quantise each brick to codes of this width with a
+  // per-brick scale and offset, then `codec` (lossless). 0 = off. Not with zfp.
+  std::uint32_t quantize_bits = 0;
   Layout layout = Layout::kHilbert;
   std::uint64_t layout_seed = 0;  // for Layout::kRandom
   DownsampleFilter filter = DownsampleFilter::kMean;
@@ -81,7 +86,10 @@ struct BuildReport {
 std::uint64_t estimate_build_memory(const VolumeDesc& volume, const BuildOptions& options);
 std::uint64_t default_memory_budget();
 
-// Errors: kInvalidArgument (options or description out of range), kOutOfMemory
+// Lossy files (zfp, quantize) record their bound in description.lossy; their per-brick
+// min/max and histograms describe the decoded values.
+// Errors: kInvalidArgument (options or description out of range; a lossy option on
+// integer data or with sub_brick_stats), kOutOfMemory
 // (the budget cannot hold the working buffers; the message says how much is
 // needed), kIo, kCorrupt (from the source), kCancelled.
 Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options,

@@ -21,7 +21,8 @@ namespace brickfmt {
 // The format version this library writes. A reader rejects an unknown major
 // version and accepts any minor version of a major it knows.
 inline constexpr std::uint16_t kFormatVersionMajor = 1;
-inline constexpr std::uint16_t kFormatVersionMinor = 1;  // 1.1: index extension sections (sub-brick statistics)
+// 1.1: index extension sections (sub-brick statistics); 1.2: lossy codecs (zfp, quantisation).
+inline constexpr std::uint16_t kFormatVersionMinor = 2;
 
 // How coarse levels are made. Pinned numeric IDs, written into files.
 enum class DownsampleFilter : std::uint8_t {
@@ -29,6 +30,21 @@ enum class DownsampleFilter : std::uint8_t {
 };
 const char* filter_name(DownsampleFilter f);
 std::optional<DownsampleFilter> parse_filter(std::string_view name);
+
+// How a lossy file was coded and the error it really has (format 1.2, index section 2).
+// Errors are absolute, |decoded − lossless| over every voxel of every stored box
+// (ghosts included), against the lossless values of that level (level 0: the input;
+// coarse levels: the lossless cascade's result, each level coded on its own).
+enum class LossyMethod : std::uint8_t { kZfpAccuracy = 1, kQuantize = 2 };
+struct LossyInfo {
+  LossyMethod method = LossyMethod::kZfpAccuracy;
+  std::uint8_t bits = 0;          // kQuantize: 8 or 16; kZfpAccuracy: 0
+  double nominal_bound = 0;       // zfp: the tolerance asked for; quantize: the largest scale/2 of any brick
+  double max_abs_error = 0;       // the largest error of any voxel in the file: a true bound (measured)
+  std::uint64_t lossy_bricks = 0; // bricks stored lossily (the others are exact)
+  std::vector<double> level_max_abs_error;  // per level, the same maximum
+};
+const char* lossy_method_name(LossyMethod m);
 
 struct FileDescription {
   std::uint16_t version_major = kFormatVersionMajor;
@@ -39,8 +55,9 @@ struct FileDescription {
   Layout layout = Layout::kHilbert;
   std::uint64_t layout_seed = 0;
   DownsampleFilter filter = DownsampleFilter::kMean;
-  CodecSpec codec;  // as requested; each brick records what it really used
+  CodecSpec codec;  // as requested; each brick records what it really used (zfp: accuracy from `lossy`)
   std::vector<LevelGeometry> levels;
+  std::optional<LossyInfo> lossy;  // set when the file was written with a lossy option (format ≥ 1.2)
 };
 
 // Brick record flags. Bits 1..7 are reserved: a reader rejects them.

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "build/wide_sum.hpp"
+#include "codec/codec.hpp"
 #include "format/scalar_traits.hpp"
 
 namespace brickfmt {
@@ -88,6 +89,32 @@ Result<BuildPlan> resolve_build_plan(const VolumeDesc& volume, const BuildOption
   plan.encode.brick_inner = o.brick_inner;
   plan.encode.codec = d.codec;
   plan.encode.shuffle = o.shuffle;
+  // Lossy options (format 1.2): float data only, one lossy transform, and no
+  // sub-brick tables (they would describe the lossless values, not the decoded ones).
+  const bool zfp = d.codec.id == CodecId::kZfp;
+  if (o.quantize_bits != 0 && o.quantize_bits != 8 && o.quantize_bits != 16) {
+    return invalid_argument("quantize: the code width must be 8 or 16 bits, got " + std::to_string(o.quantize_bits));
+  }
+  if (zfp || o.quantize_bits != 0) {
+    const std::string what = zfp ? "the zfp codec" : "quantize " + std::to_string(o.quantize_bits);
+    if (!voxel_type_is_float(volume.type)) {
+      return invalid_argument(what + " is lossy and for float32/float64 data only; this volume is " +
+                              voxel_type_name(volume.type) + ": use a lossless codec (lz4, zstd, ...) instead");
+    }
+    if (zfp && o.quantize_bits != 0) {
+      return invalid_argument("quantize and zfp do not combine: quantisation is followed by a lossless codec (e.g. zstd)");
+    }
+    if (!o.sub_brick_stats.empty()) {
+      return invalid_argument(what + ": sub-brick statistics are not available for lossy files (they would describe "
+                              "the lossless values); rebricked views compute min/max from the decoded bricks instead");
+    }
+    BRICKFMT_RETURN_IF_ERROR(resolve_codec_level(d.codec).status());
+  }
+  if (zfp) {
+    plan.encode.zfp_accuracy = d.codec.accuracy;
+    plan.encode.codec = CodecSpec{CodecId::kLz4, default_codec_level(CodecId::kLz4)};  // bricks zfp cannot hold
+  }
+  plan.encode.quantize_bits = o.quantize_bits;
 
   for (const SubBrickShape& s : o.sub_brick_stats) {
     BRICKFMT_RETURN_IF_ERROR(validate_brick_shape(s.inner, s.ghost));
@@ -151,7 +178,10 @@ std::uint64_t estimate_build_memory(const VolumeDesc& volume, const BuildOptions
   } else if (o.codec.id == CodecId::kLz4hc) {
     codec_state = 256 << 10;
   }
-  bytes += threads * (3 * brick + brick / 64 + 40000 + bins * volume.components * 16 + codec_state);
+  // Lossy coding: the decoded brick, the quantised codes and zfp's output and word buffer.
+  const bool lossy = o.codec.id == CodecId::kZfp || o.quantize_bits != 0;
+  const std::uint64_t lossy_buffers = lossy ? 4 * brick : 0;
+  bytes += threads * (3 * brick + brick / 64 + 40000 + bins * volume.components * 16 + codec_state + lossy_buffers);
   // Records, stager slots, the disk order and the encoded index (built at assembly).
   bytes += records * (sizeof(BrickRecord) + 24 + 16 + 32 + 16 * volume.components);
   return bytes + kSlack;

@@ -3,6 +3,7 @@
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 
@@ -16,6 +17,30 @@ namespace brickfmt {
 
 namespace {
 std::string mib(std::uint64_t b) { return std::to_string((b + (1 << 20) - 1) >> 20) + " MiB"; }
+
+// The file's lossy-coding section from the per-brick results (in record order, so the
+// same for every thread count).
+LossyInfo summarize_losses(const detail::BuildPlan& plan, const std::vector<detail::BrickLoss>& losses) {
+  LossyInfo l;
+  const bool zfp = plan.encode.zfp_accuracy > 0;
+  l.method = zfp ? LossyMethod::kZfpAccuracy : LossyMethod::kQuantize;
+  l.bits = zfp ? 0 : static_cast<std::uint8_t>(plan.encode.quantize_bits);
+  l.nominal_bound = zfp ? plan.encode.zfp_accuracy : 0.0;
+  l.level_max_abs_error.assign(plan.desc.levels.size(), 0.0);
+  for (std::size_t k = 0; k < plan.desc.levels.size(); ++k) {
+    const std::uint64_t first = plan.level_first_record[k];
+    const std::uint64_t end = k + 1 < plan.desc.levels.size() ? plan.level_first_record[k + 1] : plan.record_count;
+    for (std::uint64_t i = first; i < end; ++i) {
+      const detail::BrickLoss& b = losses[i];
+      if (!b.lossy) continue;
+      ++l.lossy_bricks;
+      l.level_max_abs_error[k] = std::max(l.level_max_abs_error[k], b.max_abs_error);
+      if (!zfp) l.nominal_bound = std::max(l.nominal_bound, b.nominal);
+    }
+    l.max_abs_error = std::max(l.max_abs_error, l.level_max_abs_error[k]);
+  }
+  return l;
+}
 }  // namespace
 
 Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, const std::string& output_path) {
@@ -47,6 +72,7 @@ Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, 
   index.level_first_record = plan.level_first_record;
   index.histograms = std::move(cascade->histograms);
   index.sub_brick_stats = std::move(cascade->sub_brick_stats);
+  if (plan.encode.lossy()) index.desc.lossy = summarize_losses(plan, cascade->losses);
   if (options.progress) {
     BuildProgress p;
     p.slices_done = p.slices_total = plan.desc.volume.dims[2];

@@ -72,6 +72,7 @@ class Cascade {
       }
     }
     result_.records.resize(plan.record_count);
+    if (plan.encode.lossy()) result_.losses.resize(plan.record_count);
     for (const SubBrickShape& s : plan.sub_bricks) {
       SubBrickStats t;
       t.inner = s.inner;
@@ -144,7 +145,9 @@ class Cascade {
       for (std::uint64_t i = r.begin(); i != r.end() && !error.failed(); ++i) {
         const Vec3u pos{i % grid[0], i / grid[0], row};
         BrickRecord& rec = result_.records[first + i];
-        auto bytes = encode_brick(plan_.encode, L.ring, L.geom.dims, pos, scratch, &rec);
+        BrickLoss loss;
+        auto bytes = encode_brick(plan_.encode, L.ring, L.geom.dims, pos, scratch, &rec, &loss);
+        if (!result_.losses.empty()) result_.losses[first + i] = loss;
         if (!bytes) {
           error.set(bytes.status().with_context("level " + std::to_string(k) + " brick (" + std::to_string(pos[0]) +
                                                 "," + std::to_string(pos[1]) + "," + std::to_string(pos[2]) + "): "));

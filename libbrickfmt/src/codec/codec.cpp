@@ -194,6 +194,7 @@ std::size_t compress_bound(const CodecSpec& spec, std::size_t raw_size) {
     case CodecId::kBzip2:
       // bzlib's manual: "1% larger than the uncompressed data, plus six hundred bytes".
       return raw_size + raw_size / 100 + 600;
+    case CodecId::kZfp: return raw_size;  // zfp codes voxels, not bytes: codec/lossy.hpp
   }
   return raw_size;
 }
@@ -215,6 +216,7 @@ Result<std::size_t> compress(const CodecSpec& spec, std::span<const std::byte> i
     case CodecId::kLz4hc: return compress_lz4(true, level, in, out);
     case CodecId::kZstd: return compress_zstd(level, in, out);
     case CodecId::kBzip2: return compress_bzip2(level, in, out);
+    case CodecId::kZfp: return invalid_argument("zfp codes voxels, not bytes (codec/lossy.hpp: zfp_encode)");
   }
   return invalid_argument("unknown codec id");
 }
@@ -229,6 +231,7 @@ Status decompress(CodecId id, std::span<const std::byte> in, std::span<std::byte
     case CodecId::kLz4hc: return decompress_lz4("lz4hc", in, out);
     case CodecId::kZstd: return decompress_zstd(in, out);
     case CodecId::kBzip2: return decompress_bzip2(in, out);
+    case CodecId::kZfp: return corrupt("zfp codes voxels, not bytes: decode through decode_payload");
   }
   return corrupt("unknown codec id " + std::to_string(static_cast<unsigned>(id)));
 }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "codec/checksum.hpp"
+#include "codec/payload.hpp"
 #include "format/byte_codec.hpp"
 
 namespace brickfmt::detail {
@@ -17,6 +18,21 @@ constexpr std::size_t kMaxKeyBytes = 64 * 1024;
 constexpr std::size_t kMaxValueBytes = 16 * 1024 * 1024;
 
 std::string at(std::size_t pos) { return " (index byte " + std::to_string(pos) + ")"; }
+
+// An ID or bit this reader does not know: in a file of a newer minor version it is a
+// feature added after this reader (spec §1: rejected, reported as unsupported), in
+// any other file it is damage.
+Status unknown_feature(const FileDescription& d, const std::string& what) {
+  if (d.version_minor > kFormatVersionMinor) {
+    return unsupported(what + ": not known to this reader of format " + std::to_string(kFormatVersionMajor) + "." +
+                       std::to_string(kFormatVersionMinor) + " (the file is " + std::to_string(d.version_major) + "." +
+                       std::to_string(d.version_minor) + ", written with a newer feature)");
+  }
+  return corrupt(what);
+}
+
+constexpr std::uint8_t kKnownFilters = kFilterShuffle | kFilterQuantize8 | kFilterQuantize16;
+constexpr std::size_t kLossyFixedBytes = 32;
 
 std::string brick_name(std::size_t level, const Vec3u& grid, std::uint64_t local) {
   const std::uint64_t x = local % grid[0];
@@ -162,7 +178,7 @@ std::vector<std::byte> encode_index(const IndexContents& index) {
     w.put_string(value);
   }
   // Extension sections (1.1): count, then {tag, reserved, length, payload}.
-  w.put<std::uint32_t>(static_cast<std::uint32_t>(index.sub_brick_stats.size()));
+  w.put<std::uint32_t>(static_cast<std::uint32_t>(index.sub_brick_stats.size() + (d.lossy ? 1 : 0)));
   for (const SubBrickStats& t : index.sub_brick_stats) {
     ByteWriter p;
     for (auto x : t.inner) p.put<std::uint32_t>(static_cast<std::uint32_t>(x));
@@ -174,6 +190,21 @@ std::vector<std::byte> encode_index(const IndexContents& index) {
       }
     }
     w.put<std::uint32_t>(kSectionSubBrickStats);
+    w.put<std::uint32_t>(0);
+    w.put<std::uint64_t>(p.size());
+    w.put_bytes(p.bytes());
+  }
+  if (d.lossy) {
+    const LossyInfo& l = *d.lossy;
+    ByteWriter p;
+    p.put<std::uint8_t>(static_cast<std::uint8_t>(l.method));
+    p.put<std::uint8_t>(l.bits);
+    for (int i = 0; i < 6; ++i) p.put<std::uint8_t>(0);
+    p.put<double>(l.nominal_bound);
+    p.put<double>(l.max_abs_error);
+    p.put<std::uint64_t>(l.lossy_bricks);
+    for (double e : l.level_max_abs_error) p.put<double>(e);
+    w.put<std::uint32_t>(kSectionLossy);
     w.put<std::uint32_t>(0);
     w.put<std::uint64_t>(p.size());
     w.put_bytes(p.bytes());
@@ -221,7 +252,7 @@ Status decode_header(ByteReader& r, FileDescription& d, std::uint32_t* level_cou
   d.layout = static_cast<Layout>(layout);
   if (filter > 5) return corrupt("unknown downsampling filter id " + std::to_string(filter) + at(96));
   d.filter = static_cast<DownsampleFilter>(filter);
-  if (!codec_id_from_u8(codec, &d.codec.id)) return corrupt("unknown codec id " + std::to_string(codec) + at(97));
+  if (!codec_id_from_u8(codec, &d.codec.id)) return unknown_feature(d, "unknown codec id " + std::to_string(codec) + at(97));
   d.codec.level = level;
   if (reserved8 != 0 || reserved64 != 0) return corrupt("reserved index header bytes are not zero");
   if (rec_bytes != record_bytes(components)) {
@@ -282,7 +313,7 @@ Status decode_levels(ByteReader& r, std::uint32_t level_count, IndexContents& ou
   return Status::ok();
 }
 
-Status decode_records(ByteReader& r, IndexContents& out, const Superblock& sb) {
+Status decode_records(ByteReader& r, IndexContents& out, const Superblock& sb, std::uint64_t* lossy_records) {
   const FileDescription& d = out.desc;
   const std::uint32_t comps = d.volume.components;
   const std::size_t scalar = voxel_type_size(d.volume.type);
@@ -313,9 +344,21 @@ Status decode_records(ByteReader& r, IndexContents& out, const Superblock& sb) {
     auto bad = [&](const std::string& what) {
       return corrupt(brick_name(level, lv.brick_grid, local) + ": " + what);
     };
-    if (!codec_id_from_u8(codec, &b.codec)) return bad("unknown codec id " + std::to_string(codec));
-    if (reserved != 0 || (b.filters & ~kFilterShuffle) != 0 || (b.flags & ~kBrickConstant) != 0) {
-      return bad("reserved record bits are set");
+    if (!codec_id_from_u8(codec, &b.codec)) {
+      return unknown_feature(d, brick_name(level, lv.brick_grid, local) + ": unknown codec id " + std::to_string(codec));
+    }
+    if ((b.filters & ~kKnownFilters) != 0 || (b.flags & ~kBrickConstant) != 0) {
+      return unknown_feature(d, brick_name(level, lv.brick_grid, local) + ": unknown filter or flag bits are set");
+    }
+    if (reserved != 0) return bad("reserved record bits are set");
+    const bool quantized = (b.filters & (kFilterQuantize8 | kFilterQuantize16)) != 0;
+    if (b.codec == CodecId::kZfp || quantized) {
+      // Format 1.2's lossy payloads: float voxels only; zfp takes no filters; one width.
+      if (d.version_minor < 2) return bad("lossy coding (zfp or quantisation) in a file of format 1." + std::to_string(d.version_minor));
+      if (!voxel_type_is_float(d.volume.type)) return bad("lossy coding of a non-float voxel type");
+      if (b.codec == CodecId::kZfp && b.filters != 0) return bad("zfp brick with filter bits set");
+      if ((b.filters & kFilterQuantize8) && (b.filters & kFilterQuantize16)) return bad("both quantisation widths are set");
+      ++*lossy_records;
     }
     for (std::uint32_t c = 0; c < comps; ++c) {
       for (std::size_t j = scalar; j < 8; ++j) {
@@ -324,7 +367,8 @@ Status decode_records(ByteReader& r, IndexContents& out, const Superblock& sb) {
     }
     const Vec3u pos{local % lv.brick_grid[0], (local / lv.brick_grid[0]) % lv.brick_grid[1],
                     local / lv.brick_grid[0] / lv.brick_grid[1]};
-    const std::uint64_t raw = product(brick_stored_dims(lv.dims, d.brick_inner, d.ghost, pos)) * scalar * comps;
+    const BrickShape shape{d.volume.type, comps, brick_stored_dims(lv.dims, d.brick_inner, d.ghost, pos)};
+    const std::uint64_t raw = codec_output_bytes(shape, b.filters);  // what the codec decodes to
     if (b.is_constant()) {
       if (b.offset != 0 || b.stored_bytes != 0 || b.codec != CodecId::kNone || b.filters != 0) {
         return bad("constant brick must have no payload, codec none and no filters");
@@ -379,6 +423,42 @@ Status decode_sub_brick_stats(std::span<const std::byte> payload, IndexContents&
   return Status::ok();
 }
 
+// Format ≥ 1.2, tag 2: how the file was coded lossily and its measured error.
+Status decode_lossy(std::span<const std::byte> payload, IndexContents& out, std::size_t at_pos) {
+  FileDescription& d = out.desc;
+  if (d.lossy) return corrupt("a second lossy-coding section" + at(at_pos));
+  if (payload.size() != kLossyFixedBytes + 8 * d.levels.size()) {
+    return corrupt("lossy-coding section is " + std::to_string(payload.size()) + " bytes, expected " +
+                   std::to_string(kLossyFixedBytes + 8 * d.levels.size()) + at(at_pos));
+  }
+  ByteReader r(payload);
+  LossyInfo l;
+  std::uint8_t method = 0, reserved = 0, nonzero = 0;
+  r.get(&method);
+  r.get(&l.bits);
+  for (int i = 0; i < 6; ++i) {
+    r.get(&reserved);
+    nonzero |= reserved;
+  }
+  r.get(&l.nominal_bound);
+  r.get(&l.max_abs_error);
+  r.get(&l.lossy_bricks);
+  l.level_max_abs_error.resize(d.levels.size());
+  for (double& e : l.level_max_abs_error) r.get(&e);
+  if (nonzero != 0) return corrupt("lossy-coding section reserved bytes are not zero" + at(at_pos));
+  if (method == 1 ? l.bits != 0 : method == 2 ? (l.bits != 8 && l.bits != 16) : true) {
+    return corrupt("lossy-coding section: unknown method " + std::to_string(method) + " / width " + std::to_string(l.bits) + at(at_pos));
+  }
+  l.method = static_cast<LossyMethod>(method);
+  auto bad_bound = [](double v) { return !std::isfinite(v) || v < 0; };
+  bool bad = bad_bound(l.nominal_bound) || bad_bound(l.max_abs_error) || (method == 1 && !(l.nominal_bound > 0));
+  for (double e : l.level_max_abs_error) bad = bad || bad_bound(e) || e > l.max_abs_error;
+  if (bad) return corrupt("lossy-coding section: a bound is negative, not finite, or above the file's maximum" + at(at_pos));
+  if (l.method == LossyMethod::kZfpAccuracy) d.codec.accuracy = l.nominal_bound;
+  d.lossy = std::move(l);
+  return Status::ok();
+}
+
 // Format ≥ 1.1: extension sections; unknown tags are skipped (their length is checked).
 Status decode_sections(ByteReader& r, IndexContents& out) {
   std::uint32_t count = 0;
@@ -394,6 +474,7 @@ Status decode_sections(ByteReader& r, IndexContents& out) {
     std::span<const std::byte> payload;
     r.get_span(&payload, static_cast<std::size_t>(length));
     if (tag == kSectionSubBrickStats) BRICKFMT_RETURN_IF_ERROR(decode_sub_brick_stats(payload, out, pos));
+    if (tag == kSectionLossy) BRICKFMT_RETURN_IF_ERROR(decode_lossy(payload, out, pos));
   }
   return Status::ok();
 }
@@ -445,8 +526,15 @@ Result<IndexContents> decode_index(std::span<const std::byte> bytes, const Super
   std::uint64_t record_count = 0;
   BRICKFMT_RETURN_IF_ERROR(decode_header(r, out.desc, &level_count, &record_count));
   BRICKFMT_RETURN_IF_ERROR(decode_levels(r, level_count, out, record_count));
-  BRICKFMT_RETURN_IF_ERROR(decode_records(r, out, sb));
+  std::uint64_t lossy_records = 0;
+  BRICKFMT_RETURN_IF_ERROR(decode_records(r, out, sb, &lossy_records));
   BRICKFMT_RETURN_IF_ERROR(decode_histograms_and_metadata(r, out));
+  // X3: lossy bricks come with the section that records their error bound, and it counts them.
+  const std::uint64_t claimed = out.desc.lossy ? out.desc.lossy->lossy_bricks : 0;
+  if (lossy_records != claimed) {
+    return corrupt(std::to_string(lossy_records) + " lossy brick records, but the lossy-coding section " +
+                   (out.desc.lossy ? "counts " + std::to_string(claimed) : std::string("is missing")));
+  }
   return out;
 }
 

@@ -42,6 +42,7 @@ struct IndexContents {
 
 // Extension sections after the metadata (format ≥ 1.1): pinned tags.
 inline constexpr std::uint32_t kSectionSubBrickStats = 1;
+inline constexpr std::uint32_t kSectionLossy = 2;  // format ≥ 1.2: FileDescription::lossy
 
 inline std::size_t record_bytes(std::uint32_t components) { return 32 + 16 * std::size_t{components}; }
 

@@ -54,6 +54,14 @@ const char* filter_name(DownsampleFilter f) {
   return "unknown";
 }
 
+const char* lossy_method_name(LossyMethod m) {
+  switch (m) {
+    case LossyMethod::kZfpAccuracy: return "zfp-accuracy";
+    case LossyMethod::kQuantize: return "quantize";
+  }
+  return "unknown";
+}
+
 std::optional<DownsampleFilter> parse_filter(std::string_view name) {
   for (int i = 0; i <= 5; ++i) {
     auto f = static_cast<DownsampleFilter>(i);

@@ -3,7 +3,7 @@
 #include <cstring>
 
 #include "codec/checksum.hpp"
-#include "codec/codec.hpp"
+#include "codec/payload.hpp"
 #include "format/index_codec.hpp"
 
 namespace brickfmt {
@@ -136,17 +136,12 @@ Status Reader::read_brick(std::size_t k, const Vec3u& pos, std::span<std::byte> 
   }
   const std::size_t full = brick_bytes(k, pos, true);
   // Thread-local scratch: many threads decode at once without sharing buffers.
-  thread_local std::vector<std::byte> stored, decoded, unshuffled;
+  thread_local std::vector<std::byte> stored, decoded;
   BRICKFMT_RETURN_IF_ERROR(read_stored_bytes(k, pos, &stored));
-  const bool direct = with_ghosts && !(rec.filters & kFilterShuffle);
-  std::span<std::byte> target = direct ? out : (decoded.resize(full), std::span<std::byte>(decoded));
-  if (Status s = detail::decompress(rec.codec, stored, target); !s) {
+  std::span<std::byte> target = with_ghosts ? out : (decoded.resize(full), std::span<std::byte>(decoded));
+  const detail::BrickShape shape{d.volume.type, d.volume.components, brick_dims(k, pos, true)};
+  if (Status s = detail::decode_payload(shape, rec.codec, rec.filters, stored, target); !s) {
     return s.with_context(impl_->brick_name(k, pos) + ": ");
-  }
-  if (rec.filters & kFilterShuffle) {
-    std::span<std::byte> dst = with_ghosts ? out : (unshuffled.resize(full), std::span<std::byte>(unshuffled));
-    detail::unshuffle_bytes(target, dst, scalar);
-    target = dst;
   }
   if (with_ghosts) return Status::ok();
   // Crop the ghost shell.
