@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
          ert = 0.99;
   std::optional<double> iso;
   int serve_ghost = -1;
-  unsigned frames = 1, max_frames = 500, threads = 0, component = 0;
+  unsigned frames = 1, max_frames = 500, threads = 0, component = 0, steady_frames = 0;
   std::size_t missing_capacity = 16384;
   bool shading = false, reference = false, quiet = false, json = false;
   app.add_option("input", input, "the .brick file");
@@ -130,6 +130,7 @@ int main(int argc, char** argv) {
   app.add_option("--policy", policy, "frame-aware | lru pool eviction (default frame-aware)");
   app.add_option("--missing-capacity", missing_capacity, "entries of the missing-brick set (default 16384)");
   app.add_option("--max-frames", max_frames, "frames per view before giving up (default 500)");
+  app.add_option("--steady-frames", steady_frames, "after each view converges, time this many re-renders with its bricks resident");
   app.add_option("--serve-brick", serve_brick, "serve bricks of this inner size through the rebricker (N or X,Y,Z)");
   app.add_option("--serve-ghost", serve_ghost, "ghost of the served bricks (default: the file's)");
   app.add_option("--cache", cache, "the rebricker's cache of stored bricks (default 512MiB)");
@@ -182,6 +183,7 @@ int main(int argc, char** argv) {
   so.pool_bytes = *pool_bytes;
   so.missing_capacity = missing_capacity;
   so.max_frames = std::max(1u, max_frames);
+  so.steady_frames = steady_frames;
   CameraSpec cam;
   {
     unsigned w = 0, h = 0;

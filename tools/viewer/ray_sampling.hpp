@@ -25,10 +25,9 @@ struct Grid {
 inline float trilinear(const Grid& g, double x, double y, double z) {
   auto axis = [](double c, std::int64_t n, std::int64_t& i0, std::int64_t& i1, float& w) {
     c = std::clamp(c, 0.0, static_cast<double>(n - 1));
-    const double f = std::floor(c);
-    i0 = static_cast<std::int64_t>(f);
+    i0 = static_cast<std::int64_t>(c);  // c ≥ 0: truncation is floor (and no libm call)
     i1 = i0 + 1 < n ? i0 + 1 : i0;
-    w = static_cast<float>(c - f);
+    w = static_cast<float>(c - static_cast<double>(i0));
   };
   std::int64_t x0, x1, y0, y1, z0, z1;
   float wx, wy, wz;

@@ -68,6 +68,22 @@ brickfmt::Result<ViewRecord> RenderSession::render_view(
   view.ms = ms_since(start);
   view.working_set_bricks = pool_->touched_bricks(first_frame);
   view.working_set_bytes = pool_->touched_bytes(first_frame);
+  if (view.converged && options_.steady_frames > 0) {
+    std::vector<double> times;
+    Image scratch;
+    for (std::uint32_t i = 0; i < options_.steady_frames; ++i) {
+      renderer_->begin_view(camera);
+      const auto t = std::chrono::steady_clock::now();
+      const FrameCounters c = renderer_->render_frame(*pool_, *missing_, first_missing_.get(), scratch);
+      times.push_back(ms_since(t));
+      (void)missing_->drain();
+      (void)first_missing_->drain();
+      pool_->end_frame();
+      if (c.rays_missing != 0) break;  // the pool could not keep the view's bricks: no steady state
+    }
+    std::sort(times.begin(), times.end());
+    view.steady_ms = times[times.size() / 2];
+  }
   return view;
 }
 

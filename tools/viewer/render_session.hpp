@@ -19,6 +19,9 @@ struct SessionOptions {
   RequestStrategy strategy = RequestStrategy::kGreedy;
   std::size_t missing_capacity = 16384;  // entries of the missing-brick set
   std::uint32_t max_frames = 500;        // per view
+  // After a view converges, render it this many times more with every brick it
+  // needs resident: the steady per-frame time (what Table 3.1 of the dissertation reports).
+  std::uint32_t steady_frames = 0;
 };
 
 struct FrameRecord {
@@ -38,6 +41,7 @@ struct ViewRecord {
   double ms = 0;
   std::uint64_t samples = 0;
   std::uint64_t working_set_bricks = 0, working_set_bytes = 0;
+  double steady_ms = 0;  // median of the steady frames (0 without them)
 };
 
 class RenderSession {

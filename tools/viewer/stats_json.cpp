@@ -78,7 +78,8 @@ nlohmann::json session_stats_json(const std::string& input, const OpenedVolume& 
                       {"ms", v.ms},
                       {"samples", v.samples},
                       {"working_set_bricks", v.working_set_bricks},
-                      {"working_set_bytes", v.working_set_bytes}});
+                      {"working_set_bytes", v.working_set_bytes},
+                      {"steady_ms", v.steady_ms}});
   }
   const std::uint64_t ws_bricks = pool.touched_bricks(), ws_bytes = pool.touched_bytes();
   const std::uint64_t all_bricks = pool.total_bricks(), all_bytes = pool.total_bytes();
