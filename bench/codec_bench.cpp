@@ -1,6 +1,8 @@
 // Throughput of the brick payload pipeline pieces on one 64^3 uint16 brick (512 KiB) of
 // CT-like synthetic data: each codec (raw and after the shuffle filter), the shuffle
-// filter itself, the checksum, and memcpy as the ceiling. BENCHMARK_MAIN lives elsewhere.
+// filter itself, the checksum, and memcpy as the ceiling; and the lossy transforms of format
+// 1.2 (zfp at a few tolerances, 8/16-bit quantisation + zstd:1) on the same brick as float32
+// (2 MiB), with the ratio and the largest error they give. BENCHMARK_MAIN lives elsewhere.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -13,6 +15,8 @@
 #include "brickfmt/codec.hpp"
 #include "codec/checksum.hpp"
 #include "codec/codec.hpp"
+#include "codec/lossy.hpp"
+#include "codec/payload.hpp"
 
 namespace {
 
@@ -100,6 +104,83 @@ BRICKFMT_CODEC_BENCH(lz4hc_9, CodecId::kLz4hc, 9);  // lz4hc's default
 BRICKFMT_CODEC_BENCH(zstd_1, CodecId::kZstd, 1);
 BRICKFMT_CODEC_BENCH(zstd_3, CodecId::kZstd, 3);    // zstd's default
 BRICKFMT_CODEC_BENCH(bzip2_9, CodecId::kBzip2, 9);  // bzip2's default
+
+// ---- lossy (format 1.2): the CT brick as float32, so the values and noise are the same.
+const Bytes& ct_brick_f32() {
+  static const Bytes brick = [] {
+    const Bytes& u = ct_brick();
+    Bytes b(u.size() * 2);
+    for (std::size_t i = 0; i < u.size() / 2; ++i) {
+      std::uint16_t v;
+      std::memcpy(&v, u.data() + 2 * i, 2);
+      const float f = static_cast<float>(v);
+      std::memcpy(b.data() + 4 * i, &f, 4);
+    }
+    return b;
+  }();
+  return brick;
+}
+const brickfmt::detail::BrickShape kF32Brick{brickfmt::VoxelType::kF32, 1, {kEdge, kEdge, kEdge}};
+
+// Stored bytes as the writer makes them: zfp (tolerance > 0) or quantise + zstd:1 (bits).
+Bytes encode_lossy(double tolerance, unsigned bits, std::uint8_t* filters, brickfmt::Status* status) {
+  const Bytes& raw = ct_brick_f32();
+  Bytes out;
+  if (tolerance > 0) {
+    *filters = 0;
+    *status = brickfmt::detail::zfp_encode(kF32Brick, tolerance, raw, &out);
+    return out;
+  }
+  Bytes q(brickfmt::detail::quantized_bytes(kF32Brick, bits));
+  brickfmt::detail::quantize(kF32Brick, bits, raw, q);
+  Bytes shuffled(q.size());
+  brickfmt::detail::shuffle_bytes(q, shuffled, bits / 8);
+  const CodecSpec zstd{CodecId::kZstd, 1};
+  out.resize(brickfmt::detail::compress_bound(zstd, q.size()));
+  auto n = brickfmt::detail::compress(zstd, bits == 16 ? shuffled : q, out);
+  if (!n) *status = n.status();
+  out.resize(n ? *n : 0);
+  *filters = static_cast<std::uint8_t>((bits == 8 ? brickfmt::kFilterQuantize8 : brickfmt::kFilterQuantize16) |
+                                       (bits == 16 ? brickfmt::kFilterShuffle : 0));
+  return out;
+}
+
+void BM_LossyEncode(benchmark::State& state, double tolerance, unsigned bits) {
+  std::uint8_t filters = 0;
+  brickfmt::Status status;
+  Bytes out;
+  for (auto _ : state) {
+    out = encode_lossy(tolerance, bits, &filters, &status);
+    benchmark::DoNotOptimize(out.data());
+  }
+  if (!status) state.SkipWithError(status.message().c_str());
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * ct_brick_f32().size()));
+  state.counters["ratio"] = out.empty() ? 0.0 : static_cast<double>(ct_brick_f32().size()) / out.size();
+}
+
+void BM_LossyDecode(benchmark::State& state, double tolerance, unsigned bits) {
+  std::uint8_t filters = 0;
+  brickfmt::Status status;
+  const Bytes stored = encode_lossy(tolerance, bits, &filters, &status);
+  const CodecId codec = tolerance > 0 ? CodecId::kZfp : CodecId::kZstd;
+  Bytes out(ct_brick_f32().size());
+  for (auto _ : state) {
+    if (!brickfmt::detail::decode_payload(kF32Brick, codec, filters, stored, out)) state.SkipWithError("decode failed");
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * out.size()));
+  state.counters["max_err"] = brickfmt::detail::measure_error(kF32Brick.type, ct_brick_f32(), out);
+}
+
+#define BRICKFMT_LOSSY_BENCH(name, tolerance, bits)              \
+  BENCHMARK_CAPTURE(BM_LossyEncode, name, tolerance, bits);      \
+  BENCHMARK_CAPTURE(BM_LossyDecode, name, tolerance, bits)
+
+BRICKFMT_LOSSY_BENCH(zfp_tol_1, 1.0, 0u);  // the brick's noise has sigma 12
+BRICKFMT_LOSSY_BENCH(zfp_tol_0_01, 0.01, 0u);
+BRICKFMT_LOSSY_BENCH(zfp_tol_1e_4, 1e-4, 0u);
+BRICKFMT_LOSSY_BENCH(quantize8_zstd_1, 0.0, 8u);
+BRICKFMT_LOSSY_BENCH(quantize16_zstd_1, 0.0, 16u);
 
 void BM_Shuffle(benchmark::State& state) {
   const Bytes& raw = ct_brick();

@@ -96,6 +96,27 @@ check "bad memory" 2 "$convert" "$work/ramp.raw" --dims 37,29,23 --type u16 --me
 check "memory too small" 6 "$convert" synth:ramp:512x512x64:u16 --memory 1MiB -o "$work/w.brick"
 expect_output "memory message" "memory"
 check "missing input" 3 "$convert" "$work/nope.nrrd" -o "$work/w.brick"
+# Lossy coding (format 1.2): float only, the bound shown, verify and check-levels clean.
+check "zfp on float data" 0 "$convert" synth:sphere:40x36x30:f32 --brick 16 --codec zfp:accuracy=1e-3 -o "$work/zfp.brick" -q
+check "inspect a zfp file" 0 "$inspect" "$work/zfp.brick"
+expect_output "inspect shows the zfp bound" "lossy     zfp fixed accuracy, tolerance 0.001"
+check "inspect --json of a zfp file" 0 "$inspect" "$work/zfp.brick" --json
+expect_output "json carries the bound" '"max_abs_error"'
+check "verify a zfp file" 0 "$inspect" "$work/zfp.brick" --verify
+check "check-levels on a zfp file" 0 "$inspect" "$work/zfp.brick" --check-levels
+check "quantize 8 with zstd" 0 "$convert" synth:sphere:40x36x30:f64 --brick 16 --quantize 8 --codec zstd -o "$work/q8.brick" -q
+check "inspect a quantised file" 0 "$inspect" "$work/q8.brick"
+expect_output "inspect shows the quantisation bound" "lossy     quantized to 8 bits"
+check "check-levels on a quantised file" 0 "$inspect" "$work/q8.brick" --check-levels
+check "zfp on integer data" 2 "$convert" synth:ramp:8x8x8:u16 --codec zfp:accuracy=1 -o "$work/w.brick"
+expect_output "integer zfp error suggests a lossless codec" "use a lossless codec"
+check "quantize on integer data" 2 "$convert" synth:ramp:8x8x8:u16 --quantize 16 -o "$work/w.brick"
+check "quantize width" 2 "$convert" synth:sphere:8x8x8:f32 --quantize 12 -o "$work/w.brick"
+check "zfp without a tolerance" 2 "$convert" synth:sphere:8x8x8:f32 --codec zfp -o "$work/w.brick"
+check "convert --help documents lossy options" 0 "$convert" --help
+expect_output "help names zfp" "zfp:accuracy=TOL"
+expect_output "help names --quantize" "--quantize"
+
 check "unwritable output dir" 3 "$convert" "$work/ramp.raw" --dims 37,29,23 --type u16 -o "$work/no/such/dir/x.brick"
 test ! -e "$work/w.brick" || { echo "FAIL: output left after errors"; failures=$((failures + 1)); }
 no_leftovers "after errors" "$work"

@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", out, "output .brick file (written atomically)")->required();
   app.add_option("--brick", brick, "inner brick size: N or X,Y,Z (default: the input's)");
   app.add_option("--ghost", ghost, "ghost voxels, 0..4 (default: the input's)");
-  app.add_option("--codec", codec, "none | lz4 | lz4hc[:L] | zstd[:L] | bzip2[:L] (default: the input's)");
+  app.add_option("--codec", codec, "none | lz4 | lz4hc[:L] | zstd[:L] | bzip2[:L] | zfp:accuracy=TOL (default: the input's; lz4 for a zfp input)");
   app.add_option("--shuffle", shuffle, "auto|on|off (default auto)");
   app.add_option("--layout", layout, "scanline|morton|hilbert|random (default: the input's)");
   app.add_option("--seed", seed, "seed for --layout random");
@@ -65,6 +65,10 @@ int main(int argc, char** argv) {
   opt.brick_inner = d.brick_inner;
   opt.ghost = d.ghost;
   opt.codec = d.codec;
+  // A lossy input is rewritten exactly (lz4) unless --codec says otherwise: coding its decoded
+  // values lossily again would add a second error that the new file could not record
+  // against the original.
+  if (d.lossy && brickfmt::codec_is_lossy(d.codec.id)) opt.codec = brickfmt::CodecSpec{brickfmt::CodecId::kLz4, 0};
   opt.layout = d.layout;
   opt.layout_seed = d.layout_seed;
   opt.filter = d.filter;
