@@ -58,19 +58,28 @@ for b in 16 32 64 128 256; do
   read -r steady frames conv ws wsb all readm ok < <(summary "$work/s$b.json")
   echo "| $b³ | stored | $steady | $frames | $conv | $ws | $wsb | $all | $readm |"
 done
+# Served small from stored large bricks: the stored file keeps its own pyramid
+# (it ends where a level fits one stored brick), with and without a sub-brick
+# statistics table for the served size (without one, a served brick's range is
+# its stored brick's: empty space inside stored bricks is no longer skipped).
+"$convert" "$input" --brick 128 --ghost 1 --sub-brick-stats 16,32,64 -q -o "$work/big.brick"
 for b in 16 32 64; do
-  render "$work/b256.brick" "$work/r$b.json" --serve-brick "$b" --cache 1GiB
+  render "$work/big.brick" "$work/r$b.json" --serve-brick "$b" --cache 1GiB
   read -r steady frames conv ws wsb all readm ok < <(summary "$work/r$b.json")
-  echo "| $b³ | rebricker from 256³ | $steady | $frames | $conv | $ws | $wsb | $all | $readm |"
+  echo "| $b³ | rebricker from 128³, exact stats | $steady | $frames | $conv | $ws | $wsb | $all | $readm |"
 done
-rm -f "$work"/b128.brick "$work"/b256.brick
+"$convert" "$input" --brick 128 --ghost 1 --sub-brick-stats none -q -o "$work/big.brick"
+render "$work/big.brick" "$work/r16n.json" --serve-brick 16 --cache 1GiB
+read -r steady frames conv ws wsb all readm ok < <(summary "$work/r16n.json")
+echo "| 16³ | rebricker from 128³, no stats table | $steady | $frames | $conv | $ws | $wsb | $all | $readm |"
+rm -f "$work"/b128.brick "$work"/b256.brick "$work"/big.brick
 echo
-echo "### Request strategies (§3.5.3), 32³ bricks, missing-brick set of 256 entries"
+echo "### Request strategies (§3.5.3), 32³ bricks, missing-brick set of 64 entries"
 echo
 echo "| strategy | frames to converge | ms to converge | working set bricks |"
 echo "|---|---:|---:|---:|"
 for s in greedy global; do
-  render "$work/b32.brick" "$work/st-$s.json" --strategy "$s" --missing-capacity 256
+  render "$work/b32.brick" "$work/st-$s.json" --strategy "$s" --missing-capacity 64
   read -r steady frames conv ws wsb all readm ok < <(summary "$work/st-$s.json")
   echo "| $s | $frames | $conv | $ws |"
 done

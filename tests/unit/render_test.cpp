@@ -306,6 +306,27 @@ TEST(GuidedRenderer, RealMriMatchesTheReference) {
   EXPECT_GE(psnr(g.image, ref), 45.0);
 }
 
+// The only real CT this machine has: pydicom's test files (a 128×128 slice of a
+// GE scanner, and a 16×16×5 series) — small, but written by other software.
+TEST(GuidedRenderer, RealCtMatchesTheReference) {
+  const std::string data = "/usr/lib/python3/dist-packages/pydicom/data/test_files";
+  if (!std::filesystem::exists(data)) GTEST_SKIP() << "pydicom's test files not installed (apt-get install python3-pydicom)";
+  TempDir tmp;
+  for (const std::string& input : {data + "/CT_small.dcm", data + "/dicomdirtests/98892001/CT5N"}) {
+    SCOPED_TRACE(input);
+    const std::string f = convert(input, tmp.file("ct.brick"), opts(8, 2, "zstd:1"));
+    RenderSettings rs;
+    rs.shading = true;
+    CameraSpec cam = small_camera(128, 96);
+    cam.elevation_deg = 50;
+    const Rendered g = guided(f, "ct-soft", rs, cam);
+    EXPECT_TRUE(g.view.converged);
+    const Image ref = reference(f, "ct-soft", rs, cam);
+    EXPECT_GT(brightness(ref), 0.005);
+    EXPECT_GE(psnr(g.image, ref), 45.0);
+  }
+}
+
 TEST(TransferFunction, FilesPresetsAndConservativeRanges) {
   auto text = parse_tf_text("# comment\ndomain physical\n0 0 0 0 0\n100 1 0.5 0 0.5\n", "t");
   ASSERT_TRUE(text.is_ok()) << text.status().message();

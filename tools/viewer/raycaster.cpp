@@ -192,21 +192,11 @@ FrameCounters GuidedRenderer::render_frame(const brickfmt::BrickPool& pool, bric
         step = scene_.level(k).step;
       }
       const V3 p = camera_.eye + dir * t;
-      const LevelFrame& lf = scene_.level(k);
-      double v[3];
-      to_voxel(lf, p, v);
-      brickfmt::Vec3u pos;
-      for (int a = 0; a < 3; ++a)
-        pos[a] = static_cast<std::uint64_t>(
-            std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((v[a] + 0.5) / lf.inner[a])), 0, lf.grid[a] - 1));
-      const std::uint64_t idx = pos[0] + lf.grid[0] * (pos[1] + lf.grid[1] * pos[2]);
-      // The brick's cell box in world units.
+      const brickfmt::LevelGeometry& lg = source_.level(k);
+      const brickfmt::Vec3u pos = brickfmt::brick_containing(lg, source_.brick_inner(), p);
+      const std::uint64_t idx = brickfmt::brick_scanline_index(lg.brick_grid, pos);
       V3 blo, bhi;
-      for (int a = 0; a < 3; ++a) {
-        const auto b = static_cast<std::int64_t>(pos[a]);
-        blo[a] = lf.origin[a] + (static_cast<double>(b * lf.inner[a]) - 0.5) * lf.spacing[a];
-        bhi[a] = lf.origin[a] + (static_cast<double>(std::min((b + 1) * lf.inner[a], lf.dims[a])) - 0.5) * lf.spacing[a];
-      }
+      brickfmt::brick_world_box(lg, source_.brick_inner(), pos, &blo, &bhi);
       const double t_brick = box_exit(camera_.eye, dir, blo, bhi);
       const brickfmt::BrickRange range = source_.range(k, pos, comp);
       bool empty = false;
@@ -236,14 +226,9 @@ FrameCounters GuidedRenderer::render_frame(const brickfmt::BrickPool& pool, bric
         }
         // Algorithm 1, line 6: the finest coarser resident level (the coarsest is pinned).
         for (std::size_t kk = k + 1; kk < levels && !data; ++kk) {
-          const LevelFrame& cf = scene_.level(kk);
-          double cv[3];
-          to_voxel(cf, p, cv);
-          brickfmt::Vec3u cp;
-          for (int a = 0; a < 3; ++a)
-            cp[a] = static_cast<std::uint64_t>(std::clamp<std::int64_t>(
-                static_cast<std::int64_t>(std::floor((cv[a] + 0.5) / cf.inner[a])), 0, cf.grid[a] - 1));
-          const std::uint64_t cidx = cp[0] + cf.grid[0] * (cp[1] + cf.grid[1] * cp[2]);
+          const brickfmt::LevelGeometry& cg = source_.level(kk);
+          const brickfmt::Vec3u cp = brickfmt::brick_containing(cg, source_.brick_inner(), p);
+          const std::uint64_t cidx = brickfmt::brick_scanline_index(cg.brick_grid, cp);
           data = pool.lookup(kk, cidx);
           if (data) {
             use = kk;

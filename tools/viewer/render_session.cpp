@@ -19,7 +19,16 @@ RenderSession::RenderSession(const brickfmt::BrickSource& source, const Transfer
       first_missing_(std::make_unique<brickfmt::MissingBrickSet>(options.missing_capacity)),
       renderer_(std::make_unique<GuidedRenderer>(source, tf, settings, options.strategy)) {}
 
-brickfmt::Status RenderSession::init() { return pool_->pin_coarsest(); }
+brickfmt::Status RenderSession::init() {
+  const brickfmt::SourceCounters before = source_.counters();
+  BRICKFMT_RETURN_IF_ERROR(pool_->pin_coarsest());
+  const brickfmt::SourceCounters after = source_.counters();
+  pinned_.paged = pinned_.requested = pool_->resident_bricks();
+  pinned_.pool_bytes_paged = pool_->resident_bytes();
+  pinned_.bytes_read = after.bytes_read - before.bytes_read;
+  pinned_.bytes_decoded = after.bytes_decoded - before.bytes_decoded;
+  return brickfmt::Status::ok();
+}
 
 brickfmt::Result<ViewRecord> RenderSession::render_view(
     const CameraSpec& spec, Image& image, const std::function<brickfmt::Status(std::uint32_t, const Image&)>& on_frame) {

@@ -55,6 +55,8 @@ class RenderSession {
   brickfmt::Result<ViewRecord> render_view(const CameraSpec& spec, Image& image,
                                            const std::function<brickfmt::Status(std::uint32_t, const Image&)>& on_frame);
   const std::vector<FrameRecord>& frames() const { return frames_; }
+  // What init() paged in: the pinned coarsest level.
+  const brickfmt::PageReport& pinned() const { return pinned_; }
   const brickfmt::BrickPool& pool() const { return *pool_; }
   const GuidedRenderer& renderer() const { return *renderer_; }
 
@@ -65,6 +67,7 @@ class RenderSession {
   std::unique_ptr<brickfmt::MissingBrickSet> missing_, first_missing_;
   std::unique_ptr<GuidedRenderer> renderer_;
   std::vector<FrameRecord> frames_;
+  brickfmt::PageReport pinned_;
   std::uint32_t views_ = 0;
 };
 

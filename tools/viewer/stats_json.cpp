@@ -37,7 +37,9 @@ nlohmann::json session_stats_json(const std::string& input, const OpenedVolume& 
                 {"missing_capacity", so.missing_capacity},
                 {"component", rs.component}};
   json frames = json::array();
-  std::uint64_t bytes_read = 0, bytes_decoded = 0, paged = 0, evicted = 0;
+  // The pinned coarsest level counts as paged before the first frame.
+  std::uint64_t bytes_read = session.pinned().bytes_read, bytes_decoded = session.pinned().bytes_decoded,
+                paged = session.pinned().paged, evicted = 0;
   for (const FrameRecord& f : session.frames()) {
     bytes_read += f.page.bytes_read;
     bytes_decoded += f.page.bytes_decoded;
@@ -94,6 +96,7 @@ nlohmann::json session_stats_json(const std::string& input, const OpenedVolume& 
                {"dataset_bytes", all_bytes},
                {"working_set_fraction_bricks", all_bricks ? double(ws_bricks) / double(all_bricks) : 0.0},
                {"working_set_fraction_bytes", all_bytes ? double(ws_bytes) / double(all_bytes) : 0.0},
+               {"bricks_pinned", session.pinned().paged},
                {"bricks_paged", paged},
                {"bricks_evicted", evicted},
                {"bytes_read", bytes_read},

@@ -37,6 +37,29 @@ inline std::uint64_t brick_scanline_index(const Vec3u& grid, const Vec3u& pos) {
   return pos[0] + grid[0] * (pos[1] + grid[1] * pos[2]);
 }
 
+// The brick of a level whose inner cell box holds world point `p` (clamped to
+// the brick grid): the cell box of inner voxels [lo, hi) is
+// origin + (lo − ½) × spacing to origin + (hi − ½) × spacing.
+inline Vec3u brick_containing(const LevelGeometry& lv, const Vec3u& inner, const Vec3d& p) {
+  Vec3u pos{};
+  for (int a = 0; a < 3; ++a) {
+    const double v = (p[a] - lv.origin[a]) / lv.spacing[a] + 0.5;  // in voxel cells from the level's corner
+    const double b = v > 0 ? v / static_cast<double>(inner[a]) : 0;
+    const auto max = static_cast<double>(lv.brick_grid[a] - 1);
+    pos[a] = static_cast<std::uint64_t>(b < max ? b : max);
+  }
+  return pos;
+}
+// The world box [lo, hi] of brick `pos`'s inner cells (edge bricks are smaller).
+inline void brick_world_box(const LevelGeometry& lv, const Vec3u& inner, const Vec3u& pos, Vec3d* lo, Vec3d* hi) {
+  for (int a = 0; a < 3; ++a) {
+    const std::uint64_t b = pos[a] * inner[a];
+    const std::uint64_t e = b + inner[a] < lv.dims[a] ? b + inner[a] : lv.dims[a];
+    (*lo)[a] = lv.origin[a] + (static_cast<double>(b) - 0.5) * lv.spacing[a];
+    (*hi)[a] = lv.origin[a] + (static_cast<double>(e) - 0.5) * lv.spacing[a];
+  }
+}
+
 // The level of detail for a footprint: the coarsest level none of whose axes is
 // coarser than max(footprint, that axis's level-0 spacing). A pixel that covers
 // `footprint` world units cannot show detail finer than that, and an axis that

@@ -1,5 +1,6 @@
 // Builds a tiny file through the installed API and reads it back.
 #include <brickfmt/builder.hpp>
+#include <brickfmt/ray_guidance.hpp>
 #include <brickfmt/reader.hpp>
 
 #include <cstdio>
@@ -41,6 +42,14 @@ int main(int argc, char** argv) {
   if (!reader->read_box(0, brickfmt::Box{{0, 0, 0}, {20, 10, 5}}, all).is_ok()) return 1;
   std::uint16_t v = 0;
   std::memcpy(&v, all.data() + 2 * 999, 2);
+  // The ray-guidance API a renderer builds on: pool, missing-brick set, level choice.
+  auto source = brickfmt::make_stored_source(*reader);
+  brickfmt::BrickPool pool(*source, 0, 1 << 20, brickfmt::CachePolicy::kFrameAware);
+  brickfmt::MissingBrickSet missing(64);
+  if (!pool.pin_coarsest().is_ok() || pool.lookup(0, 0) != nullptr || !missing.insert(brickfmt::pack_brick_key(0, 0)))
+    return 1;
+  auto paged = pool.page_in(missing.drain());
+  if (!paged.is_ok() || paged->paged != 1 || pool.lookup(0, 0)[0] != 0.f) return 1;
   std::printf("levels %zu, last voxel %u\n", reader->level_count(), v);
   return v == 999 ? 0 : 1;
 }
