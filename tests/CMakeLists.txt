@@ -12,7 +12,7 @@ target_link_libraries(brickfmt_tests PRIVATE PkgConfig::NETCDF hdf5::hdf5 OpenIm
 find_package(GDCM REQUIRED)
 target_link_libraries(brickfmt_tests PRIVATE gdcmMSFF gdcmDSED gdcmCommon)
 # The renderer tests render through brick-view's library.
-target_link_libraries(brickfmt_tests PRIVATE brick_render)
+target_link_libraries(brickfmt_tests PRIVATE brick_render brick_bench_core)
 target_sources(brickfmt_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/converter/metadata_privacy.cpp)
 target_include_directories(brickfmt_tests PRIVATE ${XXHASH_INCLUDE_DIRS} ${ZFP_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${PROJECT_SOURCE_DIR}/tools/converter ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(brickfmt_tests PRIVATE ${BRICKFMT_WARNINGS})
@@ -26,4 +26,4 @@ endif()
 # The tools as a user runs them: conversions, errors, exit codes, no partial files.
 add_test(NAME cli_tools COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
          $<TARGET_FILE:brick-convert> $<TARGET_FILE:brick-inspect> $<TARGET_FILE:brick-rebrick>
-         $<TARGET_FILE:brick-view>)
+         $<TARGET_FILE:brick-view> $<TARGET_FILE:brick-bench>)

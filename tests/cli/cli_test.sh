@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# The tools as a new user runs them. Usage: cli_test.sh BRICK_CONVERT BRICK_INSPECT [BRICK_REBRICK [BRICK_VIEW]]
+# The tools as a new user runs them. Usage: cli_test.sh BRICK_CONVERT BRICK_INSPECT [BRICK_REBRICK [BRICK_VIEW [BRICK_BENCH]]]
 set -uo pipefail
 convert="$1"
 inspect="$2"
 rebrick="${3:-}"
 view="${4:-}"
+bench="${5:-}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 failures=0
@@ -282,6 +283,37 @@ if [ -n "$view" ]; then
   check "view: pool smaller than the coarsest level" 6 "$view" "$work/mb.brick" -o "$work/p.png" --pool 1k
   expect_output "view: says the pool is too small" "cannot hold the coarsest level"
   no_leftovers "view outputs" "$work"
+fi
+
+# brick-bench: a quick sweep writes its table, CSV, JSON and charts; errors are clear.
+if [ -n "$bench" ]; then
+  check "--help bench" 0 "$bench" --help
+  expect_output "bench --help lists exit codes" "Exit codes"
+  expect_output "bench --help says how ghost overhead is measured" "((b+2g)/b)^3"
+  check "--version bench" 0 "$bench" --version
+  check "bench: no input" 2 "$bench"
+  check "bench: bad brick list" 2 "$bench" synth:sphere:32x32x32:u8 --brick 0
+  expect_output "bench: names the bad item" "'0' is not a size"
+  check "bench: bad codec" 2 "$bench" synth:sphere:32x32x32:u8 --codec nosuch
+  check "bench: bad budget" 2 "$bench" synth:sphere:24x24x24:u8 --quick --brick 16 --codec lz4 --lod-bias 0 --rate 1 \
+    --size 32x24 --views 1 --zoom-views 1 --steady-frames 1 --size-budget lots -q --work "$work/bw"
+  check "bench: missing input" 3 "$bench" "$work/nosuch.nrrd"
+  check "bench: quick int" 0 "$bench" synth:mandelbulb:48x48x48:u8 --quick --brick 16,32 --size 96x64 -q --work "$work/bw" \
+    --csv "$work/b.csv" --plots "$work/plots"
+  expect_output "bench: storage table" "ghost overhead measured"
+  expect_output "bench: integer data skips lossy" "Lossy settings skipped"
+  expect_output "bench: recommends" "fastest render within the size budget"
+  expect_output "bench: served rows" "served as 16"
+  test -s "$work/b.csv" && [ "$(wc -l <"$work/b.csv")" -ge 5 ] && passes=$((passes + 1)) || { echo "FAIL: bench csv"; failures=$((failures + 1)); }
+  for f in size-vs-brick.png render-vs-brick.png build-vs-brick.png ghost-overhead.png lod-bias-time-vs-psnr.png rate-time-vs-psnr.png; do
+    test -s "$work/plots/$f" && passes=$((passes + 1)) || { echo "FAIL: bench did not write $f"; failures=$((failures + 1)); }
+  done
+  check "bench: quick float json" 0 "$bench" synth:noise:32x32x32:f32 --quick --brick 16 --size 64x48 -q --json --work "$work/bw" \
+    --plots "$work/plots2"
+  cp "$work/last.out" "$work/bench.json"
+  check "bench: json" 0 python3 -c "import json; j=json.load(open('$work/bench.json')); k=[r['kind'] for r in j['rows']]; assert 'lossy' in k and 'lod-bias' in k and 'rate' in k, k; l=[r for r in j['rows'] if r['kind']=='lossy']; assert all(r['data_psnr_db'] is not None for r in l); assert j['recommendation']['fastest_within_size']; print('ok')"
+  test -s "$work/plots2/lossy-size-vs-psnr.png" && passes=$((passes + 1)) || { echo "FAIL: bench lossy chart"; failures=$((failures + 1)); }
+  test -z "$(ls -A "$work/bw")" && passes=$((passes + 1)) || { echo "FAIL: bench left files in --work: $(ls "$work/bw")"; failures=$((failures + 1)); }
 fi
 
 # Interrupted conversion: exit 130, nothing under the target name, no temporaries.
