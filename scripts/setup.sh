@@ -12,6 +12,7 @@ packages=(
   teem-apps python3-nibabel mricron-data   # other software's writers and real MRI data, for the tests
   libnetcdf-dev libhdf5-dev libopenimageio-dev          # netCDF, HDF5 and image-stack importers
   netcdf-bin hdf5-tools openimageio-tools              # their own tools (ncgen, h5import, oiiotool), for the tests
+  fonts-dejavu-core                                    # the font brick-bench labels its charts with
   libgdcm-dev libgdcm-tools python3-pydicom dcmtk   # DICOM importer; gdcmconv/gdcmraw, dcmdrle and pydicom's real DICOM files, for the tests
 )
 
