@@ -281,9 +281,15 @@ brickfmt::Result<std::vector<std::string>> write_plots(const std::string& dir, c
   std::filesystem::create_directories(dir, ec);
   if (ec) return brickfmt::io_error(dir + ": cannot create the directory: " + ec.message());
   std::vector<std::string> written;
-  auto emit = [&](const std::string& name, const LineChart& chart) -> brickfmt::Status {
+  auto emit = [&](const std::string& name, LineChart chart) -> brickfmt::Status {
     std::size_t points = 0;
-    for (const Series& s : chart.series) points += s.points.size();
+    for (Series& s : chart.series) {
+      points += s.points.size();
+      // Against a setting (brick size, file size) lines join points in x order; a
+      // trade curve (time against error) keeps the order of its parameter.
+      if (name.find("-time-vs-") == std::string::npos && s.labels.empty())
+        std::sort(s.points.begin(), s.points.end());
+    }
     if (points == 0) return brickfmt::Status::ok();  // nothing measured for this trade
     const std::string path = (std::filesystem::path(dir) / name).string();
     BRICKFMT_RETURN_IF_ERROR(write_line_chart(path, chart));
