@@ -76,12 +76,13 @@ rm -f "$work"/b128.brick "$work"/b256.brick "$work"/big.brick
 echo
 echo "### Request strategies (§3.5.3), 32³ bricks, missing-brick set of 64 entries"
 echo
-echo "| strategy | frames to converge | ms to converge | working set bricks |"
-echo "|---|---:|---:|---:|"
+echo "| strategy | frames to converge | ms to converge | working set bricks | converged |"
+echo "|---|---:|---:|---:|---|"
 for s in greedy global; do
-  render "$work/b32.brick" "$work/st-$s.json" --strategy "$s" --missing-capacity 64
+  rc=0
+  render "$work/b32.brick" "$work/st-$s.json" --strategy "$s" --missing-capacity 64 || rc=$?
   read -r steady frames conv ws wsb all readm ok < <(summary "$work/st-$s.json")
-  echo "| $s | $frames | $conv | $ws |"
+  echo "| $s | $frames | $conv | $ws | $([ "$ok" = 1 ] && echo yes || echo "no (exit $rc)") |"
 done
 # A pool of a third of one view's working set, kept across the turn.
 ws_bytes=$(python3 -c "import json; print(int(max(v['working_set_bytes'] for v in json.load(open('$work/s32.json'))['views'])))")
@@ -92,7 +93,7 @@ echo
 echo "| policy | frames to converge (median per view) | ms to converge | bricks paged (whole turn) | bricks evicted | read MiB | converged |"
 echo "|---|---:|---:|---:|---:|---:|---|"
 for p in lru frame-aware; do
-  render "$work/b32.brick" "$work/p-$p.json" --policy "$p" --pool "$pool" --max-frames 300 || true
+  render "$work/b32.brick" "$work/p-$p.json" --policy "$p" --pool "$pool" --max-frames 300 || true  # exit 1: did not converge (the table says so)
   read -r steady frames conv ws wsb all readm ok < <(summary "$work/p-$p.json")
   paged=$(python3 -c "import json; o=json.load(open('$work/p-$p.json'))['overall']; print(o['bricks_paged'], o['bricks_evicted'])")
   echo "| $p | $frames | $conv | ${paged% *} | ${paged#* } | $readm | $([ "$ok" = 1 ] && echo yes || echo no) |"

@@ -3,6 +3,7 @@
 // between frames until no ray misses one, and reports what the scene needed.
 // --reference renders the brute-force ground truth; --compare measures PSNR.
 #include <malloc.h>
+#include <unistd.h>
 #include <tbb/global_control.h>
 
 #include <CLI/CLI.hpp>
@@ -189,8 +190,8 @@ int main(int argc, char** argv) {
     unsigned w = 0, h = 0;
     char x = 0;
     if (std::sscanf(size.c_str(), "%u%c%u", &w, &x, &h) != 3 || (x != 'x' && x != 'X') || w == 0 || h == 0 ||
-        w > 16384 || h > 16384)
-      return usage("--size must be WxH (1..16384), got '" + size + "'");
+        w > 16384 || h > 16384 || std::uint64_t{w} * h > (std::uint64_t{1} << 26))
+      return usage("--size must be WxH, each 1..16384 and at most 64 Mpixels, got '" + size + "'");
     cam.width = w;
     cam.height = h;
   }
@@ -250,7 +251,9 @@ int main(int argc, char** argv) {
   if (reference) {
     std::vector<brickfmt::LevelGeometry> levels;
     for (std::size_t k = 0; k < reader.level_count(); ++k) levels.push_back(reader.level(k));
-    auto voxels = brickfmt::read_level_as_float(reader, 0, component, std::uint64_t{1} << 40);
+    // Ground truth holds level 0 whole, as float: at most half the machine's memory.
+    const std::uint64_t ram = std::uint64_t(sysconf(_SC_PHYS_PAGES)) * std::uint64_t(sysconf(_SC_PAGE_SIZE));
+    auto voxels = brickfmt::read_level_as_float(reader, 0, component, ram / 2);
     if (!voxels) return fail(voxels.status());
     ReferenceRenderer ref(reader.description(), levels, std::move(*voxels), *tf, rs);
     nlohmann::json jviews = nlohmann::json::array();
