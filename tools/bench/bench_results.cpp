@@ -287,8 +287,19 @@ brickfmt::Result<std::vector<std::string>> write_plots(const std::string& dir, c
       points += s.points.size();
       // Against a setting (brick size, file size) lines join points in x order; a
       // trade curve (time against error) keeps the order of its parameter.
-      if (name.find("-time-vs-") == std::string::npos && s.labels.empty())
-        std::sort(s.points.begin(), s.points.end());
+      if (name.find("-time-vs-") == std::string::npos) {
+        std::vector<std::size_t> order(s.points.size());
+        for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.points[a] < s.points[b]; });
+        std::vector<std::pair<double, double>> in_order;
+        std::vector<std::string> labels;
+        for (std::size_t i : order) {
+          in_order.push_back(s.points[i]);
+          if (i < s.labels.size()) labels.push_back(s.labels[i]);
+        }
+        s.points = std::move(in_order);
+        if (!s.labels.empty()) s.labels = std::move(labels);
+      }
     }
     if (points == 0) return brickfmt::Status::ok();  // nothing measured for this trade
     const std::string path = (std::filesystem::path(dir) / name).string();
@@ -368,7 +379,6 @@ brickfmt::Result<std::vector<std::string>> write_plots(const std::string& dir, c
       }
       if (r.image_psnr_db && std::isfinite(*r.image_psnr_db)) li.points.push_back({double(r.file_bytes) / kMiB, *r.image_psnr_db});
     }
-  std::sort(ld.points.begin(), ld.points.end());
   if (!ld.points.empty()) lossy.series = {ld, li};
   BRICKFMT_RETURN_IF_ERROR(emit("lossy-size-vs-psnr.png", lossy));
   for (RowKind k : {RowKind::kLodBias, RowKind::kRate}) {
