@@ -185,6 +185,41 @@ TEST_F(PoolTest, PoliciesChooseTheirVictims) {
   }
 }
 
+// Evictions made for a brick that still does not fit are taken back
+// (regression: they were kept, emptying the pool for nothing).
+TEST(BrickPool, EvictionsForADeferredBrickAreUndone) {
+  TempDir tmp;
+  VolumeDesc d;
+  d.dims = {20, 8, 8};  // bricks of 8: two of 10x10x10 stored voxels, one edge brick of 6x10x10
+  d.type = VoxelType::kU8;
+  std::vector<std::byte> bytes(product(d.dims));
+  for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = std::byte(i % 251);
+  MemorySource varied(d, bytes);
+  BuildOptions o;
+  o.brick_inner = {8, 8, 8};
+  ASSERT_TRUE(build_file(varied, o, tmp.file("e.brick")).is_ok());
+  auto r = Reader::open(tmp.file("e.brick"));
+  ASSERT_TRUE(r.is_ok());
+  auto source = make_stored_source(*r);
+  const std::size_t last = source->level_count() - 1;
+  const std::uint64_t coarse = product(source->brick_dims(last, {0, 0, 0})) * 4;
+  ASSERT_EQ(product(source->brick_dims(0, {2, 0, 0})), 600u);
+  BrickPool pool(*source, 0, coarse + 1600 * 4, CachePolicy::kFrameAware);
+  ASSERT_TRUE(pool.pin_coarsest().is_ok());
+  const std::uint64_t edge = pack_brick_key(0, 2);
+  ASSERT_TRUE(pool.page_in(std::span(&edge, 1)).is_ok());
+  pool.end_frame();
+  ASSERT_NE(pool.lookup(0, 2), nullptr);  // used in this frame
+  const std::vector<std::uint64_t> keys{pack_brick_key(0, 0), pack_brick_key(0, 1)};
+  auto rep = pool.page_in(keys);
+  ASSERT_TRUE(rep.is_ok());
+  EXPECT_TRUE(pool.resident(0, 0));
+  EXPECT_FALSE(pool.resident(0, 1));
+  EXPECT_TRUE(pool.resident(0, 2)) << "evicted for a brick that was deferred anyway";
+  EXPECT_EQ(rep->deferred, 1u);
+  EXPECT_EQ(rep->evicted, 0u);
+}
+
 TEST_F(PoolTest, InvalidKeysAreIgnored) {
   BrickPool pool(*source_, 0, 1 << 20, CachePolicy::kLru);
   const std::vector<std::uint64_t> keys{0, pack_brick_key(0, 1u << 20), pack_brick_key(100, 0), pack_brick_key(0, 1)};

@@ -169,6 +169,13 @@ TEST(GuidedRenderer, MipAndIsosurfaceMatchTheReference) {
   const Image ref = reference(f, "grey", iso, small_camera());
   EXPECT_GT(brightness(ref), 0.02);
   EXPECT_GE(psnr(guided(f, "grey", iso, small_camera()).image, ref), 45.0);
+  // Small bricks, many of them skipped right before the surface (regression:
+  // the sample pair restarted after a skip and missed crossings into the next brick).
+  const std::string m = convert("synth:mandelbulb:48x48x48:f32", tmp.file("m.brick"), opts(4, 1));
+  iso.iso = 0.3;
+  const Image mref = reference(m, "fire", iso, small_camera(128, 96));
+  EXPECT_GT(brightness(mref), 0.02);
+  EXPECT_GE(psnr(guided(m, "fire", iso, small_camera(128, 96)).image, mref), 35.0);  // hits after a skip: approximate position
 }
 
 TEST(GuidedRenderer, ZoomingOutUsesCoarserLevelsAndFewerBricks) {

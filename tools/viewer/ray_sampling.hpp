@@ -23,17 +23,32 @@ struct Grid {
 // Trilinear at level voxel coordinates (x, y, z); indices clamp to the block
 // (at volume borders that is the format's ghost rule: replicate the edge).
 inline float trilinear(const Grid& g, double x, double y, double z) {
-  auto axis = [](double c, std::int64_t n, std::int64_t& i0, std::int64_t& i1, float& w) {
-    c = std::clamp(c, 0.0, static_cast<double>(n - 1));
-    i0 = static_cast<std::int64_t>(c);  // c ≥ 0: truncation is floor (and no libm call)
+  // Index and weight along one axis. The weight comes from v itself, never
+  // from v − o (which can round): a brick offset by o and the whole level
+  // (o = 0) get bit-identical weights.
+  auto axis = [](double v, std::int64_t o, std::int64_t n, std::int64_t& i0, std::int64_t& i1, float& w) {
+    const double c = v - static_cast<double>(o);
+    if (!(c > 0)) {  // at or before the block's first voxel (also NaN)
+      i0 = i1 = 0;
+      w = 0;
+      return;
+    }
+    if (c >= static_cast<double>(n - 1)) {
+      i0 = i1 = n - 1;
+      w = 0;
+      return;
+    }
+    std::int64_t vi = static_cast<std::int64_t>(v);  // floor without a libm call
+    if (static_cast<double>(vi) > v) --vi;
+    i0 = vi - o;
     i1 = i0 + 1 < n ? i0 + 1 : i0;
-    w = static_cast<float>(c - static_cast<double>(i0));
+    w = static_cast<float>(v - static_cast<double>(vi));
   };
   std::int64_t x0, x1, y0, y1, z0, z1;
   float wx, wy, wz;
-  axis(x - static_cast<double>(g.ox), g.nx, x0, x1, wx);
-  axis(y - static_cast<double>(g.oy), g.ny, y0, y1, wy);
-  axis(z - static_cast<double>(g.oz), g.nz, z0, z1, wz);
+  axis(x, g.ox, g.nx, x0, x1, wx);
+  axis(y, g.oy, g.ny, y0, y1, wy);
+  axis(z, g.oz, g.nz, z0, z1, wz);
   const std::int64_t sy = g.nx, sz = g.nx * g.ny;
   auto at = [&](std::int64_t i, std::int64_t j, std::int64_t k) { return g.v[i + j * sy + k * sz]; };
   // A zero weight or equal ends give the end itself: ±Inf next to a finite

@@ -203,14 +203,25 @@ FrameCounters GuidedRenderer::render_frame(const brickfmt::BrickPool& pool, bric
       switch (settings_.mode) {
         case RenderMode::kDvr: empty = tf_.max_alpha(range.min, range.max) <= 0; break;
         case RenderMode::kMip: empty = !(range.max > work.acc.mip); break;
-        case RenderMode::kIso: empty = !(range.min <= settings_.iso && settings_.iso <= range.max); break;
+        case RenderMode::kIso: {
+          const double iso = static_cast<float>(settings_.iso);  // take_sample compares in float
+          empty = !(range.min <= iso && iso <= range.max);
+          break;
+        }
       }
       if (empty) {
         const double n = std::ceil((t_brick - t) / step);
-        work.i += n >= 1 ? static_cast<std::uint64_t>(n) : 1;
+        const std::uint64_t skip = n >= 1 ? static_cast<std::uint64_t>(n) : 1;
+        if (settings_.mode == RenderMode::kIso) {
+          // Every sample in the brick lies on one side of the isovalue: the
+          // last one is stood in for by the range, so a crossing into the next
+          // brick is still found (the hit's position is then approximate).
+          work.acc.prev = static_cast<float>(range.min);
+          work.acc.prev_t = t + static_cast<double>(skip - 1) * step;
+        }
+        work.i += skip;
         ++work.acc.skipped;
         ++fc.bricks_skipped;
-        work.acc.prev = std::numeric_limits<float>::quiet_NaN();
         continue;
       }
       const float* data = pool.lookup(k, idx);
@@ -233,6 +244,9 @@ FrameCounters GuidedRenderer::render_frame(const brickfmt::BrickPool& pool, bric
           if (data) {
             use = kk;
             use_pos = cp;
+            V3 clo, chi;
+            brickfmt::brick_world_box(cg, source_.brick_inner(), cp, &clo, &chi);
+            t_end = std::min(t_end, box_exit(camera_.eye, dir, clo, chi));
           } else if (strategy_ == RequestStrategy::kGreedy) {
             report(kk, cidx);
           }

@@ -52,13 +52,17 @@ brickfmt::Result<ViewRecord> RenderSession::render_view(
     if (on_frame) BRICKFMT_RETURN_IF_ERROR(on_frame(f, image));
     // What rays wait for first, then the rest finest level first (a ray's own
     // level is the finest it reports; greedy requests add coarser ones).
+    const auto finest_first = [](std::uint64_t a, std::uint64_t b) {
+      return brickfmt::brick_key_level(a) < brickfmt::brick_key_level(b);
+    };
     std::vector<std::uint64_t> keys = first_missing_->drain();
     std::vector<std::uint64_t> rest = missing_->drain();
-    rec.requested = rest.size();
-    std::stable_sort(rest.begin(), rest.end(), [](std::uint64_t a, std::uint64_t b) {
-      return brickfmt::brick_key_level(a) < brickfmt::brick_key_level(b);
-    });
+    std::stable_sort(keys.begin(), keys.end(), finest_first);
+    std::stable_sort(rest.begin(), rest.end(), finest_first);
     keys.insert(keys.end(), rest.begin(), rest.end());
+    std::vector<std::uint64_t> distinct = keys;  // a first miss may be missing from the other set
+    std::sort(distinct.begin(), distinct.end());
+    rec.requested = static_cast<std::uint64_t>(std::unique(distinct.begin(), distinct.end()) - distinct.begin());
     t = std::chrono::steady_clock::now();
     BRICKFMT_ASSIGN_OR_RETURN(rec.page, pool_->page_in(keys));
     rec.page_ms = ms_since(t);

@@ -115,7 +115,8 @@ Result<TransferFunction> TransferFunction::create(const TfSpec& spec, double lo,
   TransferFunction tf;
   tf.lo_ = lo;
   tf.hi_ = hi > lo ? hi : lo + 1;
-  tf.scale_ = static_cast<float>((kEntries - 1) / (tf.hi_ - tf.lo_));
+  tf.scale_ = (kEntries - 1) / (tf.hi_ - tf.lo_);
+  if (!std::isfinite(tf.scale_)) tf.scale_ = 0;  // lo + 1 == lo (|lo| ≥ 2^53): one colour for all
   tf.table_.resize(kEntries);
   const auto& pts = spec.points;
   for (int i = 0; i < kEntries; ++i) {
@@ -149,10 +150,11 @@ Result<TransferFunction> TransferFunction::create(const TfSpec& spec, double lo,
 float TransferFunction::max_alpha(double lo, double hi) const {
   if (!(lo <= hi)) return 0;  // NaN range: a brick of only NaNs shows nothing
   auto index = [&](double v, bool up) {
-    double f = (v - lo_) * scale_;
-    // One entry of slack each way: lookup() computes its index in float.
-    f = up ? std::ceil(f) + 1 : std::floor(f) - 1;
-    return static_cast<int>(std::clamp(f, 0.0, double(kEntries - 1)));
+    // Values are rounded to float before lookup(); rounding is monotone, so
+    // the rounded bounds bound every rounded sample. Same arithmetic as lookup().
+    const double f = position(static_cast<double>(static_cast<float>(v)));
+    const double e = up ? std::ceil(f) : std::floor(f);
+    return static_cast<int>(e);
   };
   const int a = index(lo, false), b = index(hi, true);
   const int j = std::bit_width(static_cast<unsigned>(b - a + 1)) - 1;

@@ -46,14 +46,19 @@ class TransferFunction {
   // NaN is transparent).
   std::array<float, 4> lookup(float v) const {
     if (!(v == v)) return {0, 0, 0, 0};
-    float f = (v - static_cast<float>(lo_)) * scale_;
-    f = f < 0 ? 0 : (f > kEntries - 1 ? static_cast<float>(kEntries - 1) : f);
+    const double f = position(v);
     const int i = static_cast<int>(f);
     const int j = i + 1 < kEntries ? i + 1 : i;
-    const float w = f - static_cast<float>(i);
+    const float w = static_cast<float>(f - i);
     const auto& a = table_[i];
     const auto& b = table_[j];
     return {a[0] + (b[0] - a[0]) * w, a[1] + (b[1] - a[1]) * w, a[2] + (b[2] - a[2]) * w, a[3] + (b[3] - a[3]) * w};
+  }
+  // The table position of value v, in [0, kEntries − 1] (double: subnormal and
+  // huge ranges alike; ±Inf clamp to the ends).
+  double position(double v) const {
+    const double f = (v - lo_) * scale_;
+    return f > 0 ? (f < kEntries - 1 ? f : kEntries - 1) : 0;  // NaN (Inf × 0) → 0
   }
   // The largest opacity any value in [lo, hi] can get (0: such a brick is empty). O(1).
   float max_alpha(double lo, double hi) const;
@@ -62,7 +67,7 @@ class TransferFunction {
 
  private:
   double lo_ = 0, hi_ = 1;
-  float scale_ = 1;
+  double scale_ = 1;  // entries per unit value; 0 for a degenerate range (every value → entry 0)
   std::vector<std::array<float, 4>> table_;
   std::vector<std::vector<float>> sparse_;  // sparse_[j][i] = max alpha of entries i .. i + 2^j − 1
 };

@@ -158,14 +158,21 @@ Result<PageReport> BrickPool::page_in(std::span<const std::uint64_t> keys) {
   std::vector<std::uint64_t> evict;
   for (const Want& w : want) {
     const std::uint64_t bytes = w.floats * sizeof(float);
+    // Evictions made for a brick that still does not fit are taken back; a
+    // smaller brick later in the list may still fit.
+    const std::size_t victim_mark = next_victim, evict_mark = evict.size();
+    const std::uint64_t planned_mark = planned;
     while (planned + bytes > budget_ && next_victim < victims.size()) {
       const std::uint64_t v = victims[next_victim++];
       planned -= resident_.at(v).floats * sizeof(float);
       evict.push_back(v);
     }
     if (planned + bytes > budget_) {
-      report.deferred = want.size() - load.size();
-      break;
+      next_victim = victim_mark;
+      evict.resize(evict_mark);
+      planned = planned_mark;
+      ++report.deferred;
+      continue;
     }
     planned += bytes;
     load.push_back(w);
