@@ -28,6 +28,7 @@
 #include "brickfmt/brick_source.hpp"
 #include "brickfmt/reader.hpp"
 #include "cli_common.hpp"
+#include "cli_parse.hpp"
 #include "image_io.hpp"
 
 using namespace brickcli;
@@ -35,17 +36,8 @@ using namespace brickbench;
 
 namespace {
 
-int fail(const brickfmt::Status& s) {
-  std::fprintf(stderr, "brick-bench: error: %s\n", s.message().c_str());
-  return exit_code_for(s);
-}
+int fail(const brickfmt::Status& s) { return report_failure("brick-bench", s); }
 int usage(const std::string& m) { return fail(brickfmt::invalid_argument(m)); }
-
-brickfmt::Status write_text(const std::string& path, const std::string& text) {
-  BRICKFMT_ASSIGN_OR_RETURN(AtomicOutput out, AtomicOutput::create(path));
-  BRICKFMT_RETURN_IF_ERROR(out.write(std::as_bytes(std::span(text))));
-  return out.commit();
-}
 
 std::string machine_text() {
   std::string model;
@@ -178,12 +170,7 @@ int main(int argc, char** argv) {
   app.add_option("--dataset", dataset, "HDF5 dataset");
   app.add_flag("-q,--quiet", quiet, "no progress line");
   app.set_version_flag("--version", version_string());
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : kExitUsage;
-  }
+  if (auto stop = parse_command_line(app, argc, argv)) return *stop;
   if (input.empty()) return usage("give an input volume (anything brick-convert reads, or a .brick file)");
   if (quick) {
     if (!o_brick->count()) bricks = "32,64,128";
@@ -504,7 +491,7 @@ int main(int argc, char** argv) {
   info.size_budget_text = size_budget;
   info.time_budget_text = time_budget;
   if (!csv.empty())
-    if (auto s = write_text(csv, csv_text(rows)); !s) return fail(s);
+    if (auto s = write_file_atomically(csv, csv_text(rows)); !s) return fail(s);
   std::vector<std::string> charts;
   if (!plots.empty()) {
     auto w = write_plots(plots, info, rows);

@@ -45,4 +45,10 @@ brickfmt::Status AtomicOutput::commit() {
   return brickfmt::Status::ok();
 }
 
+brickfmt::Status write_file_atomically(const std::string& path, std::string_view text) {
+  BRICKFMT_ASSIGN_OR_RETURN(AtomicOutput out, AtomicOutput::create(path));
+  BRICKFMT_RETURN_IF_ERROR(out.write(std::as_bytes(std::span(text.data(), text.size()))));
+  return out.commit();
+}
+
 }  // namespace brickcli

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "brickfmt/status.hpp"
 
@@ -24,5 +25,8 @@ class AtomicOutput {
   std::string target_, temp_;
   std::FILE* f_ = nullptr;
 };
+
+// The whole of `text` into `path`, atomically (temporary, checked close, rename).
+brickfmt::Status write_file_atomically(const std::string& path, std::string_view text);
 
 }  // namespace brickcli

@@ -166,4 +166,9 @@ std::string version_string() {
          std::to_string(brickfmt::kFormatVersionMajor) + "." + std::to_string(brickfmt::kFormatVersionMinor) + ")";
 }
 
+int report_failure(const char* tool, const brickfmt::Status& s) {
+  std::fprintf(stderr, "%s: error: %s\n", tool, s.message().c_str());
+  return exit_code_for(s);
+}
+
 }  // namespace brickcli

@@ -28,6 +28,8 @@ enum ExitCode : int {
   kExitCancelled = 130,  // interrupted (Ctrl-C, SIGTERM)
 };
 int exit_code_for(const brickfmt::Status& s);
+// Prints "TOOL: error: MESSAGE" on stderr and returns the exit code for it.
+int report_failure(const char* tool, const brickfmt::Status& s);
 inline constexpr const char* kExitCodeHelp =
     "Exit codes: 0 ok, 1 check failed (--check-levels), 2 usage, 3 I/O error, 4 corrupt or damaged input\n"
     "(also --verify finding damage), 5 unsupported,\n"

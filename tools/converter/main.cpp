@@ -9,6 +9,7 @@
 #include "brickfmt/builder.hpp"
 #include "brickfmt/version.hpp"
 #include "cli_common.hpp"
+#include "cli_parse.hpp"
 #include "metadata_privacy.hpp"
 #include "volume_input.hpp"
 
@@ -37,10 +38,7 @@ struct Args {
   bool quiet = false, json = false, fsync = false, keep_phi = false;
 };
 
-int fail(const brickfmt::Status& s) {
-  std::fprintf(stderr, "brick-convert: error: %s\n", s.message().c_str());
-  return exit_code_for(s);
-}
+int fail(const brickfmt::Status& s) { return report_failure("brick-convert", s); }
 
 int usage_error(const std::string& m) { return fail(brickfmt::invalid_argument(m)); }
 
@@ -121,12 +119,7 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", a.quiet, "no progress or summary");
   app.add_flag("--json", a.json, "print the result as one JSON object on stdout");
   app.set_version_flag("--version", version_string());
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : kExitUsage;
-  }
+  if (auto stop = parse_command_line(app, argc, argv)) return *stop;
 
   brickconv::ImportOptions io;
   a.input = a.inputs.front();

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli_common.hpp"
+#include "cli_parse.hpp"
 #include "atomic_output.hpp"
 #include "brickfmt/rebrick.hpp"
 #include "inspect_actions.hpp"
@@ -41,16 +42,8 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "threads for --verify (default: all cores)");
   app.add_flag("-q,--quiet", quiet, "no progress");
   app.set_version_flag("--version", version_string());
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : kExitUsage;
-  }
-  auto fail = [](const brickfmt::Status& s) {
-    std::fprintf(stderr, "brick-inspect: error: %s\n", s.message().c_str());
-    return exit_code_for(s);
-  };
+  if (auto stop = parse_command_line(app, argc, argv)) return *stop;
+  auto fail = [](const brickfmt::Status& s) { return report_failure("brick-inspect", s); };
   if ((extract_level >= 0 || !extract_brick.empty()) && output.empty()) {
     return fail(brickfmt::invalid_argument("--extract-level and --extract-brick need -o OUT.raw"));
   }

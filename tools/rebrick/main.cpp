@@ -15,6 +15,7 @@
 #include "brickfmt/rebrick.hpp"
 #include "brickfmt/version.hpp"
 #include "cli_common.hpp"
+#include "cli_parse.hpp"
 
 using namespace brickcli;
 
@@ -46,16 +47,8 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "no progress or summary");
   app.add_flag("--json", json, "print the result as one JSON object");
   app.set_version_flag("--version", version_string());
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : kExitUsage;
-  }
-  auto fail = [](const brickfmt::Status& s) {
-    std::fprintf(stderr, "brick-rebrick: error: %s\n", s.message().c_str());
-    return exit_code_for(s);
-  };
+  if (auto stop = parse_command_line(app, argc, argv)) return *stop;
+  auto fail = [](const brickfmt::Status& s) { return report_failure("brick-rebrick", s); };
   auto usage = [&](const std::string& m) { return fail(brickfmt::invalid_argument(m)); };
 
   auto reader = brickfmt::Reader::open(in);

@@ -17,6 +17,7 @@
 
 #include "atomic_output.hpp"
 #include "cli_common.hpp"
+#include "cli_parse.hpp"
 #include "image_io.hpp"
 #include "render_session.hpp"
 #include "stats_json.hpp"
@@ -27,10 +28,7 @@ using namespace brickview;
 
 namespace {
 
-int fail(const brickfmt::Status& s) {
-  std::fprintf(stderr, "brick-view: error: %s\n", s.message().c_str());
-  return exit_code_for(s);
-}
+int fail(const brickfmt::Status& s) { return report_failure("brick-view", s); }
 int usage(const std::string& m) { return fail(brickfmt::invalid_argument(m)); }
 
 // "out.png" → "out-003.png" for view 3 of a sequence.
@@ -40,12 +38,6 @@ std::string numbered(const std::string& path, std::uint32_t i, std::uint32_t n) 
   char num[16];
   std::snprintf(num, sizeof num, "-%03u", i);
   return (p.parent_path() / (p.stem().string() + num + p.extension().string())).string();
-}
-
-brickfmt::Status write_text_file(const std::string& path, const std::string& text) {
-  BRICKFMT_ASSIGN_OR_RETURN(AtomicOutput out, AtomicOutput::create(path));
-  BRICKFMT_RETURN_IF_ERROR(out.write(std::as_bytes(std::span(text))));
-  return out.commit();
 }
 
 // Prints the PSNR of `image` against the PNG at `other`.
@@ -145,12 +137,7 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "no progress or summary");
   app.add_flag("--json", json, "print the summary as JSON");
   app.set_version_flag("--version", version_string());
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : kExitUsage;
-  }
+  if (auto stop = parse_command_line(app, argc, argv)) return *stop;
   if (input.empty()) {
     if (compare.size() == 2) return compare_files(compare[0], compare[1], json);
     return usage("give a .brick file to render (or --compare A.png B.png)");
@@ -274,7 +261,7 @@ int main(int argc, char** argv) {
       if (auto s = print_comparison(image, compare[0]); !s) return fail(s);
     if (json) std::cout << nlohmann::json{{"reference", true}, {"views", jviews}}.dump(2) << "\n";
     if (!stats_path.empty())
-      if (auto s = write_text_file(stats_path, nlohmann::json{{"reference", true}, {"input", input}, {"views", jviews}}.dump(2) + "\n"); !s)
+      if (auto s = write_file_atomically(stats_path, nlohmann::json{{"reference", true}, {"input", input}, {"views", jviews}}.dump(2) + "\n"); !s)
         return fail(s);
     return kExitOk;
   }
@@ -317,7 +304,7 @@ int main(int argc, char** argv) {
   }
   const nlohmann::json stats = session_stats_json(input, **vol, rs, so, session, records, total_ms);
   if (!stats_path.empty())
-    if (auto s = write_text_file(stats_path, stats.dump(2) + "\n"); !s) return fail(s);
+    if (auto s = write_file_atomically(stats_path, stats.dump(2) + "\n"); !s) return fail(s);
   int rc = kExitOk;
   for (const ViewRecord& v : records)
     if (!v.converged) rc = kExitFailure;
