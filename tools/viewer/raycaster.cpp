@@ -103,24 +103,22 @@ struct GuidedRenderer::RayStore {
   std::vector<Accum> shown;  // what the last frame displayed (for --classify)
 };
 
+namespace {
+std::vector<brickfmt::LevelGeometry> levels_of(const brickfmt::BrickSource& source) {
+  std::vector<brickfmt::LevelGeometry> v;
+  for (std::size_t k = 0; k < source.level_count(); ++k) v.push_back(source.level(k));
+  return v;
+}
+}  // namespace
+
 GuidedRenderer::GuidedRenderer(const brickfmt::BrickSource& source, const TransferFunction& tf,
                                const RenderSettings& s, RequestStrategy strategy)
     : source_(source),
       tf_(tf),
       settings_(s),
       strategy_(strategy),
-      scene_(source.description(),
-             [&] {
-               std::vector<brickfmt::LevelGeometry> v;
-               for (std::size_t k = 0; k < source.level_count(); ++k) v.push_back(source.level(k));
-               return v;
-             }(),
-             source.brick_inner(), source.ghost(), s),
-      selector_([&] {
-        std::vector<brickfmt::LevelGeometry> v;
-        for (std::size_t k = 0; k < source.level_count(); ++k) v.push_back(source.level(k));
-        return brickfmt::LevelSelector(v);
-      }()),
+      scene_(source.description(), levels_of(source), source.brick_inner(), source.ghost(), s),
+      selector_(levels_of(source)),
       rays_(std::make_shared<RayStore>()) {}
 
 void GuidedRenderer::begin_view(const Camera& camera) {
