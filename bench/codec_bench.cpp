@@ -172,8 +172,8 @@ void BM_LossyDecode(benchmark::State& state, double tolerance, unsigned bits) {
   state.counters["max_err"] = brickfmt::detail::measure_error(kF32Brick.type, ct_brick_f32(), out);
 }
 
-#define BRICKFMT_LOSSY_BENCH(name, tolerance, bits)              \
-  BENCHMARK_CAPTURE(BM_LossyEncode, name, tolerance, bits);      \
+#define BRICKFMT_LOSSY_BENCH(name, tolerance, bits)         \
+  BENCHMARK_CAPTURE(BM_LossyEncode, name, tolerance, bits); \
   BENCHMARK_CAPTURE(BM_LossyDecode, name, tolerance, bits)
 
 BRICKFMT_LOSSY_BENCH(zfp_tol_1, 1.0, 0u);  // the brick's noise has sigma 12

@@ -17,7 +17,8 @@ const std::string& bench_file(const std::string& codec) {
   static std::map<std::string, std::string> files;
   auto it = files.find(codec);
   if (it != files.end()) return it->second;
-  const std::string path = (std::filesystem::temp_directory_path() / ("brickfmt-decode-bench-" + codec + ".brick")).string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("brickfmt-decode-bench-" + codec + ".brick")).string();
   auto src = brickconv::open_volume("synth:ct:256x256x256:u16", "", {});
   brickfmt::BuildOptions opt;
   opt.codec = *brickfmt::parse_codec_spec(codec);

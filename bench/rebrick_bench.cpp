@@ -22,9 +22,10 @@ const std::string& file_for(std::uint64_t inner, std::uint32_t ghost) {
   static std::map<std::pair<std::uint64_t, std::uint32_t>, std::string> files;
   auto key = std::make_pair(inner, ghost);
   if (auto it = files.find(key); it != files.end()) return it->second;
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("brickfmt-rebrick-bench-" + std::to_string(inner) + "-" + std::to_string(ghost) + ".brick"))
-                               .string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() /
+       ("brickfmt-rebrick-bench-" + std::to_string(inner) + "-" + std::to_string(ghost) + ".brick"))
+          .string();
   auto src = brickconv::open_volume("synth:ct:256x256x256:u16", "", {});
   BuildOptions opt;
   opt.brick_inner = {inner, inner, inner};

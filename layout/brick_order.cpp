@@ -4,8 +4,7 @@
 
 namespace brickfmt {
 
-std::vector<std::uint64_t> make_brick_order(Layout layout, std::array<std::uint64_t, 3> grid,
-                                            std::uint64_t seed) {
+std::vector<std::uint64_t> make_brick_order(Layout layout, std::array<std::uint64_t, 3> grid, std::uint64_t seed) {
   std::uint64_t count = 1;
   for (std::uint64_t extent : grid) {
     if (extent == 0) return {};

@@ -38,10 +38,7 @@ Vec floor_half(Vec v) { return {v.x >> 1, v.y >> 1, v.z >> 1}; }
 class HilbertWriter {
  public:
   HilbertWriter(const Grid& grid, std::span<std::uint64_t> out)
-      : stride_y_(grid[0]),
-        stride_z_(grid[0] * grid[1]),
-        out_(out.data()),
-        end_(out.data() + out.size()) {}
+      : stride_y_(grid[0]), stride_z_(grid[0] * grid[1]), out_(out.data()), end_(out.data() + out.size()) {}
 
   void generate(Vec p, Vec a, Vec b, Vec c) {
     const std::int64_t w = length(a);
@@ -90,8 +87,7 @@ class HilbertWriter {
   // out: most bricks of an even grid end in such a cell, so this triples the speed.
   void emit_cell(Vec p, Vec da, Vec db, Vec dc) {
     assert(end_ - out_ >= 8);
-    const Vec cell[8] = {p,           p + db,           p + db + dc, p + dc,
-                         p + dc + da, p + da + db + dc, p + da + db, p + da};
+    const Vec cell[8] = {p, p + db, p + db + dc, p + dc, p + dc + da, p + da + db + dc, p + da + db, p + da};
     for (const Vec& v : cell) *out_++ = to_index(v);
   }
   void emit_row(Vec p, Vec step, std::int64_t count) {

@@ -5,8 +5,6 @@
 
 namespace brickfmt::layout_detail {
 
-void write_scanline_order(std::span<std::uint64_t> out) {
-  std::iota(out.begin(), out.end(), std::uint64_t{0});
-}
+void write_scanline_order(std::span<std::uint64_t> out) { std::iota(out.begin(), out.end(), std::uint64_t{0}); }
 
 }  // namespace brickfmt::layout_detail

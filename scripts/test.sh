@@ -6,6 +6,9 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 "$root/scripts/setup.sh"
 jobs="$(nproc 2>/dev/null || echo 2)"
 
+echo "== Source layout (clang-format)"
+"$root/scripts/check_format.sh"
+
 echo "== Release build and tests"
 "$root/scripts/build.sh" "$root/build"
 ctest --test-dir "$root/build" --output-on-failure -j "$jobs" --timeout 900

@@ -101,7 +101,10 @@ std::vector<T> reference_mean_level(const std::vector<T>& l0, const Vec3u& n0, s
           } else {
             const TestInt128 n = count;
             TestInt128 q = isum / n, rem = isum % n;
-            if (rem < 0) { q -= 1; rem += n; }
+            if (rem < 0) {
+              q -= 1;
+              rem += n;
+            }
             if (2 * rem > n || (2 * rem == n && (q % 2 != 0))) q += 1;
             r = static_cast<T>(q);
           }

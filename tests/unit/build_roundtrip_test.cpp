@@ -3,11 +3,11 @@
 // reference, for every voxel type, codec and layout.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <fstream>
 #include <limits>
 #include <random>
 #include <thread>
-#include <fstream>
-#include <atomic>
 
 #include "brickfmt/builder.hpp"
 #include "brickfmt/reader.hpp"
@@ -118,7 +118,8 @@ void check_round_trip(const Vec3u& dims, std::uint32_t comps, const Vec3d& spaci
                   const std::uint64_t yy = cl(std::int64_t(by * d.brick_inner[1] + y) - g, lv.dims[1]);
                   const std::uint64_t zz = cl(std::int64_t(bz * d.brick_inner[2] + z) - g, lv.dims[2]);
                   const T w = got_v[((zz * lv.dims[1] + yy) * lv.dims[0] + xx) * comps + c];
-                  ASSERT_TRUE(same_bits(bv[i], w)) << "ghost mismatch level " << k << " brick " << bx << "," << by << "," << bz;
+                  ASSERT_TRUE(same_bits(bv[i], w))
+                      << "ghost mismatch level " << k << " brick " << bx << "," << by << "," << bz;
                 }
         }
   }
@@ -126,8 +127,8 @@ void check_round_trip(const Vec3u& dims, std::uint32_t comps, const Vec3d& spaci
 
 template <class T>
 class RoundTripTyped : public ::testing::Test {};
-using AllTypes = ::testing::Types<std::uint8_t, std::int8_t, std::uint16_t, std::int16_t, std::uint32_t,
-                                  std::int32_t, std::uint64_t, std::int64_t, float, double>;
+using AllTypes = ::testing::Types<std::uint8_t, std::int8_t, std::uint16_t, std::int16_t, std::uint32_t, std::int32_t,
+                                  std::uint64_t, std::int64_t, float, double>;
 TYPED_TEST_SUITE(RoundTripTyped, AllTypes);
 
 TYPED_TEST(RoundTripTyped, EveryCodecAndLayoutOddSizes) {
@@ -408,7 +409,8 @@ namespace {
 TEST(Histogram, SignedZerosAreCountedOnEveryLevel) {
   const Vec3u dims{17, 13, 11};
   std::vector<float> v(product(dims));
-  for (std::size_t i = 0; i < v.size(); ++i) v[i] = (i % 3 == 0) ? 0.0f : (i % 3 == 1 ? -0.0f : (i % 5 == 0 ? 1.0f : -0.0f));
+  for (std::size_t i = 0; i < v.size(); ++i)
+    v[i] = (i % 3 == 0) ? 0.0f : (i % 3 == 1 ? -0.0f : (i % 5 == 0 ? 1.0f : -0.0f));
   VolumeDesc desc;
   desc.dims = dims;
   desc.type = VoxelType::kF32;
@@ -430,7 +432,10 @@ TEST(Histogram, SignedZerosAreCountedOnEveryLevel) {
       EXPECT_EQ(sum, product(r->level(k).dims)) << "level " << k << " threads " << threads;
       all.push_back(h.counts);
     }
-    if (threads == 1) first = all; else EXPECT_EQ(all, first);
+    if (threads == 1)
+      first = all;
+    else
+      EXPECT_EQ(all, first);
   }
 }
 

@@ -96,9 +96,9 @@ TEST(Codec, RejectsSmallOutputBufferAndBadLevel) {
   ASSERT_FALSE(r.is_ok());
   EXPECT_EQ(r.status().code(), ErrorCode::kInvalidArgument);
   Bytes out(detail::compress_bound({CodecId::kBzip2, 0}, raw.size()));
-  for (const CodecSpec bad : {CodecSpec{CodecId::kBzip2, 10}, CodecSpec{CodecId::kLz4hc, 13},
-                              CodecSpec{CodecId::kZstd, 23}, CodecSpec{CodecId::kLz4, 2},
-                              CodecSpec{static_cast<CodecId>(9), 0}}) {
+  for (const CodecSpec bad :
+       {CodecSpec{CodecId::kBzip2, 10}, CodecSpec{CodecId::kLz4hc, 13}, CodecSpec{CodecId::kZstd, 23},
+        CodecSpec{CodecId::kLz4, 2}, CodecSpec{static_cast<CodecId>(9), 0}}) {
     auto b = detail::compress(bad, raw, out);
     ASSERT_FALSE(b.is_ok());
     EXPECT_EQ(b.status().code(), ErrorCode::kInvalidArgument);
@@ -112,8 +112,7 @@ TEST(Codec, TruncatedStreamsAreErrors) {
     SCOPED_TRACE(to_string(spec));
     const Bytes packed = compress_or_die(spec, raw);
     Bytes out(raw.size());
-    for (std::size_t keep :
-         {std::size_t{0}, std::size_t{1}, std::size_t{5}, packed.size() / 2, packed.size() - 1}) {
+    for (std::size_t keep : {std::size_t{0}, std::size_t{1}, std::size_t{5}, packed.size() / 2, packed.size() - 1}) {
       const Status s = detail::decompress(spec.id, std::span(packed).first(keep), out);
       EXPECT_EQ(s.code(), ErrorCode::kCorrupt) << "kept " << keep << " bytes";
     }
@@ -194,8 +193,7 @@ TEST(Codec, ManyThreadsCompressConcurrently) {
         Bytes packed(detail::compress_bound(spec, raw.size()));
         auto n = detail::compress(spec, raw, packed);
         Bytes back(raw.size());
-        if (!n.is_ok() || !detail::decompress(spec.id, std::span(packed).first(*n), back).is_ok() ||
-            back != raw) {
+        if (!n.is_ok() || !detail::decompress(spec.id, std::span(packed).first(*n), back).is_ok() || back != raw) {
           ++failures[t];
         }
       }
@@ -237,10 +235,9 @@ TEST(Shuffle, MatchesDefinitionAndRoundTrips) {
 
 TEST(CodecSpecText, AcceptsDocumentedForms) {
   const std::pair<const char*, std::string> cases[] = {
-      {"none", "none"},       {"lz4", "lz4"},         {"lz4:1", "lz4"},
-      {"lz4hc", "lz4hc:9"},   {"lz4hc:1", "lz4hc:1"}, {"lz4hc:12", "lz4hc:12"},
-      {"zstd", "zstd:3"},     {"zstd:19", "zstd:19"}, {"zstd:-7", "zstd:-7"},
-      {"zstd:22", "zstd:22"}, {"bzip2", "bzip2:9"},   {"bzip2:1", "bzip2:1"},
+      {"none", "none"},       {"lz4", "lz4"},           {"lz4:1", "lz4"},     {"lz4hc", "lz4hc:9"},
+      {"lz4hc:1", "lz4hc:1"}, {"lz4hc:12", "lz4hc:12"}, {"zstd", "zstd:3"},   {"zstd:19", "zstd:19"},
+      {"zstd:-7", "zstd:-7"}, {"zstd:22", "zstd:22"},   {"bzip2", "bzip2:9"}, {"bzip2:1", "bzip2:1"},
   };
   for (const auto& [text, canonical] : cases) {
     auto spec = parse_codec_spec(text);
@@ -257,9 +254,8 @@ TEST(CodecSpecText, AcceptsDocumentedForms) {
 
 TEST(CodecSpecText, RejectsOtherForms) {
   for (const char* text :
-       {"",        "zip",      "ZSTD",     "zstd:", "zstd:0", "zstd:23", "zstd:-8",
-        "zstd:3x", "zstd: 3",  "zstd:3:4", "lz4:2", "lz4:0",  "lz4hc:0", "lz4hc:13",
-        "bzip2:0", "bzip2:10", "none:1",   " lz4",  "lz4 ",   ":3"}) {
+       {"",      "zip",   "ZSTD",    "zstd:",    "zstd:0",  "zstd:23",  "zstd:-8", "zstd:3x", "zstd: 3", "zstd:3:4",
+        "lz4:2", "lz4:0", "lz4hc:0", "lz4hc:13", "bzip2:0", "bzip2:10", "none:1",  " lz4",    "lz4 ",    ":3"}) {
     auto spec = parse_codec_spec(text);
     ASSERT_FALSE(spec.is_ok()) << '"' << text << '"';
     EXPECT_EQ(spec.status().code(), ErrorCode::kInvalidArgument);

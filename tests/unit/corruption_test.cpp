@@ -33,7 +33,8 @@ std::vector<std::byte> small_file(testing::TempDir& tmp) {
 }
 
 // Opens the bytes and decodes every brick; true when everything succeeded.
-bool read_everything(const std::vector<std::byte>& bytes, std::vector<std::vector<std::byte>>* out, std::string* error) {
+bool read_everything(const std::vector<std::byte>& bytes, std::vector<std::vector<std::byte>>* out,
+                     std::string* error) {
   auto r = Reader::open(make_memory_file(bytes));
   if (!r) {
     *error = r.status().message();

@@ -22,8 +22,8 @@ TEST(Filters, NanIsIgnoredUnlessAllChildrenAreNan) {
   const float v[4] = {kNan, 3.0f, kNan, 1.0f};
   EXPECT_EQ(reduce_children(DownsampleFilter::kMin, v, 4), 1.0f);
   EXPECT_EQ(reduce_children(DownsampleFilter::kMax, v, 4), 3.0f);
-  EXPECT_EQ(reduce_children(DownsampleFilter::kMedian, v, 4), 1.0f);  // lower median of {1, 3}
-  EXPECT_EQ(reduce_children(DownsampleFilter::kMode, v, 4), 1.0f);    // tie → smallest
+  EXPECT_EQ(reduce_children(DownsampleFilter::kMedian, v, 4), 1.0f);           // lower median of {1, 3}
+  EXPECT_EQ(reduce_children(DownsampleFilter::kMode, v, 4), 1.0f);             // tie → smallest
   EXPECT_TRUE(std::isnan(reduce_children(DownsampleFilter::kNearest, v, 4)));  // first child, whatever it is
   const float all_nan[2] = {kNan, kNan};
   for (auto f : {DownsampleFilter::kMin, DownsampleFilter::kMax, DownsampleFilter::kMedian, DownsampleFilter::kMode}) {
@@ -51,7 +51,8 @@ TEST(Filters, IntegerLimits) {
   EXPECT_EQ(reduce_children(DownsampleFilter::kMin, v, 3), std::numeric_limits<std::int64_t>::min());
   EXPECT_EQ(reduce_children(DownsampleFilter::kMax, v, 3), std::numeric_limits<std::int64_t>::max());
   EXPECT_EQ(reduce_children(DownsampleFilter::kMedian, v, 3), 5);
-  const std::uint64_t u[4] = {7, std::numeric_limits<std::uint64_t>::max(), 7, std::numeric_limits<std::uint64_t>::max()};
+  const std::uint64_t u[4] = {7, std::numeric_limits<std::uint64_t>::max(), 7,
+                              std::numeric_limits<std::uint64_t>::max()};
   EXPECT_EQ(reduce_children(DownsampleFilter::kMode, u, 4), 7u);  // tie → smallest
   EXPECT_EQ(reduce_children(DownsampleFilter::kMedian, u, 4), 7u);
 }
@@ -76,10 +77,12 @@ std::vector<T> reference_level(const std::vector<T>& l0, const Vec3u& n0, const 
           for (std::uint64_t yy = y * lv.factors[1]; yy < std::min((y + 1) * lv.factors[1], n0[1]); ++yy)
             for (std::uint64_t xx = x * lv.factors[0]; xx < std::min((x + 1) * lv.factors[0], n0[0]); ++xx) {
               const T v = l0[(zz * n0[1] + yy) * n0[0] + xx];
-              if (!have || (f == DownsampleFilter::kMin && v < best) || (f == DownsampleFilter::kMax && v > best)) best = v;
+              if (!have || (f == DownsampleFilter::kMin && v < best) || (f == DownsampleFilter::kMax && v > best))
+                best = v;
               have = true;
             }
-        if (f == DownsampleFilter::kNearest) best = l0[((z * lv.factors[2]) * n0[1] + y * lv.factors[1]) * n0[0] + x * lv.factors[0]];
+        if (f == DownsampleFilter::kNearest)
+          best = l0[((z * lv.factors[2]) * n0[1] + y * lv.factors[1]) * n0[0] + x * lv.factors[0]];
         out[(z * lv.dims[1] + y) * lv.dims[0] + x] = best;
       }
   return out;
@@ -129,7 +132,10 @@ TEST(Filters, WholeBuildMatchesFootprintDefinition) {
                 for (int i = 0; i < n;) {
                   int j = i;
                   while (j < n && ch[j] == ch[i]) ++j;
-                  if (j - i > best) { best = j - i; want = ch[i]; }
+                  if (j - i > best) {
+                    best = j - i;
+                    want = ch[i];
+                  }
                   i = j;
                 }
               }

@@ -558,8 +558,8 @@ TEST(DicomImporter, IdentifyingAttributesAreWithheldWithoutKeepPhi) {
   EXPECT_GT(filtered.withheld(), 8u);
   for (const auto& [k, v] : kept) {
     for (const std::string& secret : {std::string(kPatientName), std::string("Doe"), std::string(kPatientId),
-                                     std::string(kInstitution), std::string(kDescription), std::string("House"),
-                                     std::string("19700101"), std::string(kStudyUid), s.uid, dir.path().string()}) {
+                                      std::string(kInstitution), std::string(kDescription), std::string("House"),
+                                      std::string("19700101"), std::string(kStudyUid), s.uid, dir.path().string()}) {
       EXPECT_EQ(v.find(secret), std::string::npos) << k << " = " << v;
     }
     if (k != "dicom.ImageOrientationPatient") {
@@ -794,10 +794,10 @@ TEST(DicomRealFiles, SingleFilesInEveryTransferSyntaxMatchGdcmTools) {
   if (!std::filesystem::exists(kPydicomData) || !tools)
     GTEST_SKIP() << "pydicom's test files or gdcmconv/gdcmraw not installed (apt-get install python3-pydicom "
                     "libgdcm-tools)";
-  for (const char* name : {"MR_small.dcm", "MR_small_bigendian.dcm", "MR_small_implicit.dcm", "MR_small_RLE.dcm",
-                           "MR_small_jpeg_ls_lossless.dcm", "MR_small_jp2klossless.dcm", "CT_small.dcm",
-                           "SC_rgb_rle.dcm", "rtdose.dcm", "JPEG-lossy.dcm", "JPEG2000.dcm", "693_J2KI.dcm",
-                           "SC_rgb_jpeg_gdcm.dcm", "SC_jpeg_no_color_transform.dcm"}) {
+  for (const char* name :
+       {"MR_small.dcm", "MR_small_bigendian.dcm", "MR_small_implicit.dcm", "MR_small_RLE.dcm",
+        "MR_small_jpeg_ls_lossless.dcm", "MR_small_jp2klossless.dcm", "CT_small.dcm", "SC_rgb_rle.dcm", "rtdose.dcm",
+        "JPEG-lossy.dcm", "JPEG2000.dcm", "693_J2KI.dcm", "SC_rgb_jpeg_gdcm.dcm", "SC_jpeg_no_color_transform.dcm"}) {
     SCOPED_TRACE(name);
     TempDir tmp;
     const std::string file = kPydicomData + "/" + name;
@@ -844,7 +844,8 @@ TEST(DicomRealFiles, RleMatchesDcmtk) {
 // A multi-frame object without any frame geometry (secondary capture): frames
 // in file order, with a warning.
 TEST(DicomRealFiles, MultiFrameWithoutGeometryInFileOrder) {
-  if (!std::filesystem::exists(kPydicomData)) GTEST_SKIP() << "pydicom's test files not installed (apt-get install python3-pydicom)";
+  if (!std::filesystem::exists(kPydicomData))
+    GTEST_SKIP() << "pydicom's test files not installed (apt-get install python3-pydicom)";
   auto in = brickconv::open_dicom(kPydicomData + "/SC_rgb_rle_2frame.dcm", {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   EXPECT_EQ((*in)->describe().dims, (brickfmt::Vec3u{100, 100, 2}));

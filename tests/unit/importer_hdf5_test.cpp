@@ -144,14 +144,22 @@ TEST(ImporterHdf5, EveryTypeInBothByteOrders) {
   for (bool be : {false, true}) {
     const char* o = be ? "big" : "little";
     const std::string p = be ? "be_" : "le_";
-    check_type<std::int16_t>(dir.file(p + "i16.h5"), be ? H5T_STD_I16BE : H5T_STD_I16LE, H5T_NATIVE_INT16, VoxelType::kI16, o);
-    check_type<std::uint16_t>(dir.file(p + "u16.h5"), be ? H5T_STD_U16BE : H5T_STD_U16LE, H5T_NATIVE_UINT16, VoxelType::kU16, o);
-    check_type<std::int32_t>(dir.file(p + "i32.h5"), be ? H5T_STD_I32BE : H5T_STD_I32LE, H5T_NATIVE_INT32, VoxelType::kI32, o);
-    check_type<std::uint32_t>(dir.file(p + "u32.h5"), be ? H5T_STD_U32BE : H5T_STD_U32LE, H5T_NATIVE_UINT32, VoxelType::kU32, o);
-    check_type<std::int64_t>(dir.file(p + "i64.h5"), be ? H5T_STD_I64BE : H5T_STD_I64LE, H5T_NATIVE_INT64, VoxelType::kI64, o);
-    check_type<std::uint64_t>(dir.file(p + "u64.h5"), be ? H5T_STD_U64BE : H5T_STD_U64LE, H5T_NATIVE_UINT64, VoxelType::kU64, o);
-    check_type<float>(dir.file(p + "f32.h5"), be ? H5T_IEEE_F32BE : H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, VoxelType::kF32, o);
-    check_type<double>(dir.file(p + "f64.h5"), be ? H5T_IEEE_F64BE : H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, VoxelType::kF64, o);
+    check_type<std::int16_t>(dir.file(p + "i16.h5"), be ? H5T_STD_I16BE : H5T_STD_I16LE, H5T_NATIVE_INT16,
+                             VoxelType::kI16, o);
+    check_type<std::uint16_t>(dir.file(p + "u16.h5"), be ? H5T_STD_U16BE : H5T_STD_U16LE, H5T_NATIVE_UINT16,
+                              VoxelType::kU16, o);
+    check_type<std::int32_t>(dir.file(p + "i32.h5"), be ? H5T_STD_I32BE : H5T_STD_I32LE, H5T_NATIVE_INT32,
+                             VoxelType::kI32, o);
+    check_type<std::uint32_t>(dir.file(p + "u32.h5"), be ? H5T_STD_U32BE : H5T_STD_U32LE, H5T_NATIVE_UINT32,
+                              VoxelType::kU32, o);
+    check_type<std::int64_t>(dir.file(p + "i64.h5"), be ? H5T_STD_I64BE : H5T_STD_I64LE, H5T_NATIVE_INT64,
+                             VoxelType::kI64, o);
+    check_type<std::uint64_t>(dir.file(p + "u64.h5"), be ? H5T_STD_U64BE : H5T_STD_U64LE, H5T_NATIVE_UINT64,
+                              VoxelType::kU64, o);
+    check_type<float>(dir.file(p + "f32.h5"), be ? H5T_IEEE_F32BE : H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, VoxelType::kF32,
+                      o);
+    check_type<double>(dir.file(p + "f64.h5"), be ? H5T_IEEE_F64BE : H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, VoxelType::kF64,
+                       o);
   }
 }
 
@@ -304,7 +312,8 @@ TEST(ImporterHdf5, ErrorsNameTheFileAndTheProblem) {
     H5Sclose(sp);
     H5Tclose(t);
     H5Fclose(f);
-    cases.push_back({p, {}, ErrorCode::kUnsupported, "no 3-D integer or float dataset (datasets: /rec (2x2x2 compound))"});
+    cases.push_back(
+        {p, {}, ErrorCode::kUnsupported, "no 3-D integer or float dataset (datasets: /rec (2x2x2 compound))"});
     brickconv::ImportOptions o;
     o.dataset = "/rec";
     cases.push_back({p, o, ErrorCode::kUnsupported, "type compound"});

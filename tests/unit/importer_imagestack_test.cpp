@@ -43,7 +43,8 @@ void write_image(const std::string& path, int w, int h, int nch, OIIO::TypeDesc 
 
 // One multi-page TIFF, one page per slice of `pixels`.
 template <class T>
-void write_multipage(const std::string& path, int w, int h, int pages, OIIO::TypeDesc type, const std::vector<T>& pixels) {
+void write_multipage(const std::string& path, int w, int h, int pages, OIIO::TypeDesc type,
+                     const std::vector<T>& pixels) {
   auto out = OIIO::ImageOutput::create(path);
   ASSERT_TRUE(out && out->supports("multiimage"));
   std::vector<OIIO::ImageSpec> specs(static_cast<std::size_t>(pages), OIIO::ImageSpec(w, h, 1, type));
@@ -177,7 +178,8 @@ TEST(ImporterImageStack, RgbAndRgbaValuesAsStored) {
   {
     const auto rgb = test_values<std::uint8_t>(n * nz * 3);
     for (std::size_t z = 0; z < nz; ++z)
-      write_image(dir.file("rgb" + std::to_string(z) + ".png"), kW, kH, 3, OIIO::TypeDesc::UINT8, slice_of(rgb, z, n * 3));
+      write_image(dir.file("rgb" + std::to_string(z) + ".png"), kW, kH, 3, OIIO::TypeDesc::UINT8,
+                  slice_of(rgb, z, n * 3));
     auto in = open_stack(dir.file("rgb*.png"));
     ASSERT_TRUE(in.is_ok()) << in.status().message();
     EXPECT_EQ((*in)->describe().components, 3u);
@@ -207,9 +209,10 @@ TEST(ImporterImageStack, MismatchedSliceIsNamed) {
     OIIO::TypeDesc type;
     const char* needle;
   };
-  for (const Case& c : {Case{"size", 7, 6, 1, OIIO::TypeDesc::UINT8, "is 7x6 with 1 channel of uint8, but the first slice"},
-                        Case{"channels", 7, 5, 3, OIIO::TypeDesc::UINT8, "7x5 with 3 channels of uint8"},
-                        Case{"type", 7, 5, 1, OIIO::TypeDesc::UINT16, "7x5 with 1 channel of uint16"}}) {
+  for (const Case& c :
+       {Case{"size", 7, 6, 1, OIIO::TypeDesc::UINT8, "is 7x6 with 1 channel of uint8, but the first slice"},
+        Case{"channels", 7, 5, 3, OIIO::TypeDesc::UINT8, "7x5 with 3 channels of uint8"},
+        Case{"type", 7, 5, 1, OIIO::TypeDesc::UINT16, "7x5 with 1 channel of uint16"}}) {
     SCOPED_TRACE(c.name);
     const fs::path sub = dir.path() / c.name;
     fs::create_directories(sub);
@@ -368,7 +371,8 @@ TEST(ImporterImageStack, SlicesFromOiiotoolMatchItsDumpValueForValue) {
     slices.push_back(name);
   }
   const std::string multi = dir.file("multi.tif");
-  ASSERT_EQ(run_command(*oiiotool + " " + slices[0] + " " + slices[1] + " " + slices[2] + " --siappendall -o " + multi), 0);
+  ASSERT_EQ(run_command(*oiiotool + " " + slices[0] + " " + slices[1] + " " + slices[2] + " --siappendall -o " + multi),
+            0);
   std::vector<double> ref;
   for (const auto& s : slices) {
     auto v = dumpdata(*oiiotool, s);

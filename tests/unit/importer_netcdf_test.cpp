@@ -365,8 +365,8 @@ void write_packed(const std::string& path, const std::vector<std::int16_t>& valu
 TEST(ImporterNetcdf, FillAndPackingRecordedOrApplied) {
   TempDir dir;
   auto values = test_values<std::int16_t>(kNx * kNy * kNz);
-  values[3] = -32767;  // fill
-  values[11] = -32000; // missing
+  values[3] = -32767;   // fill
+  values[11] = -32000;  // missing
   for (bool dbl : {false, true}) {
     SCOPED_TRACE(dbl ? "double attributes" : "float attributes");
     const std::string path = dir.file(dbl ? "pd.nc" : "pf.nc");
@@ -495,7 +495,7 @@ TEST(ImporterNetcdf, ErrorsNameTheFileAndTheProblem) {
 
 TEST(ImporterNetcdf, DetectedByTheRegistry) {
   TempDir dir;
-  write_zyx(dir.file("a.bin"), 0, NC_SHORT, test_values<std::int16_t>(kNx * kNy * kNz));      // by signature
+  write_zyx(dir.file("a.bin"), 0, NC_SHORT, test_values<std::int16_t>(kNx * kNy * kNz));          // by signature
   write_zyx(dir.file("b.nc"), NC_NETCDF4, NC_SHORT, test_values<std::int16_t>(kNx * kNy * kNz));  // by name
   for (const char* f : {"a.bin", "b.nc"}) {
     auto in = brickconv::open_volume(dir.file(f), "", {});

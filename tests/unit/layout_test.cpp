@@ -19,8 +19,7 @@ namespace brickfmt {
 namespace {
 
 using Grid = std::array<std::uint64_t, 3>;
-constexpr std::array kAllLayouts = {Layout::kScanline, Layout::kMorton, Layout::kHilbert,
-                                    Layout::kRandom};
+constexpr std::array kAllLayouts = {Layout::kScanline, Layout::kMorton, Layout::kHilbert, Layout::kRandom};
 
 std::string grid_name(const Grid& g) {
   return std::to_string(g[0]) + "x" + std::to_string(g[1]) + "x" + std::to_string(g[2]);
@@ -71,8 +70,7 @@ StepStats measure_steps(const std::vector<std::uint64_t>& order, const Grid& g) 
   for (std::size_t i = 1; i < order.size(); ++i) {
     const auto p = coords(order[i - 1], g);
     const auto q = coords(order[i], g);
-    const std::int64_t distance =
-        std::abs(p[0] - q[0]) + std::abs(p[1] - q[1]) + std::abs(p[2] - q[2]);
+    const std::int64_t distance = std::abs(p[0] - q[0]) + std::abs(p[1] - q[1]) + std::abs(p[2] - q[2]);
     if (distance != 1) ++stats.jumps;
     stats.max_distance = std::max(stats.max_distance, distance);
   }
@@ -151,8 +149,7 @@ std::vector<std::uint64_t> morton_by_sort(const Grid& g) {
   std::vector<std::pair<std::uint64_t, std::uint64_t>> keyed;  // (code, scanline index)
   for (std::uint64_t z = 0; z < g[2]; ++z)
     for (std::uint64_t y = 0; y < g[1]; ++y)
-      for (std::uint64_t x = 0; x < g[0]; ++x)
-        keyed.emplace_back(morton_code(x, y, z), x + g[0] * (y + g[1] * z));
+      for (std::uint64_t x = 0; x < g[0]; ++x) keyed.emplace_back(morton_code(x, y, z), x + g[0] * (y + g[1] * z));
   std::sort(keyed.begin(), keyed.end());
   std::vector<std::uint64_t> order;
   for (const auto& [code, index] : keyed) order.push_back(index);
@@ -192,8 +189,8 @@ TEST(HilbertOrder, EvenShapesStepBetweenFaceNeighbours) {
 }
 
 TEST(HilbertOrder, LinesAndSlabsHaveNoJumps) {
-  for (const Grid g : {Grid{1, 1, 1000}, Grid{1000, 1, 1}, Grid{1, 1000, 1}, Grid{1, 7, 9},
-                       Grid{17, 1, 13}, Grid{9, 5, 1}})
+  for (const Grid g :
+       {Grid{1, 1, 1000}, Grid{1000, 1, 1}, Grid{1, 1000, 1}, Grid{1, 7, 9}, Grid{17, 1, 13}, Grid{9, 5, 1}})
     EXPECT_EQ(count_jumps(make_brick_order(Layout::kHilbert, g), g), 0u) << grid_name(g);
 }
 
@@ -226,8 +223,7 @@ TEST(HilbertOrder, OddShapesHaveFewShortJumps) {
 }
 
 TEST(HilbertOrder, SmallGridByHand) {  // 2x2x2: the classic 3D Hilbert cell
-  EXPECT_EQ(make_brick_order(Layout::kHilbert, {2, 2, 2}),
-            (std::vector<std::uint64_t>{0, 2, 6, 4, 5, 7, 3, 1}));
+  EXPECT_EQ(make_brick_order(Layout::kHilbert, {2, 2, 2}), (std::vector<std::uint64_t>{0, 2, 6, 4, 5, 7, 3, 1}));
 }
 
 // Reference copy of the shuffle in spec/FORMAT.md, kept independent of the library.

@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <random>
@@ -45,7 +45,8 @@ std::string read_whole_file(const std::string& path) {
   return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
 }
 
-Result<Reader> build(const VolumeDesc& d, const std::vector<std::byte>& data, BuildOptions opt, const std::string& path) {
+Result<Reader> build(const VolumeDesc& d, const std::vector<std::byte>& data, BuildOptions opt,
+                     const std::string& path) {
   MemorySource src(d, data);
   if (opt.threads == 0) opt.threads = 2;
   auto r = build_file(src, opt, path);
@@ -83,7 +84,8 @@ double check_file(const Reader& r, const std::vector<T>& input, double bound) {
         for (std::uint64_t x = 0; x < g[0]; ++x) {
           const Vec3u pos{x, y, z};
           std::vector<T> b(r.brick_bytes(k, pos, true) / sizeof(T));
-          EXPECT_TRUE(r.read_brick(k, pos, std::span(reinterpret_cast<std::byte*>(b.data()), b.size() * sizeof(T)), true));
+          EXPECT_TRUE(
+              r.read_brick(k, pos, std::span(reinterpret_cast<std::byte*>(b.data()), b.size() * sizeof(T)), true));
           const BrickRecord& rec = r.brick(k, pos);
           for (std::size_t i = 0; i < b.size(); ++i) {
             if (std::isnan(b[i])) continue;
@@ -102,7 +104,8 @@ std::vector<T> make_field(const Vec3u& dims, const std::string& kind, std::uint3
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (std::size_t i = 0; i < v.size(); ++i) {
-    const std::uint64_t voxel = i / comps, x = voxel % dims[0], y = voxel / dims[0] % dims[1], z = voxel / dims[0] / dims[1];
+    const std::uint64_t voxel = i / comps, x = voxel % dims[0], y = voxel / dims[0] % dims[1],
+                        z = voxel / dims[0] / dims[1];
     double val = 0;
     if (kind == "random") val = u(rng) * 100;
     if (kind == "smooth") val = std::sin(0.1 * double(x)) + std::cos(0.07 * double(y)) * double(z) * 0.1;
@@ -238,8 +241,10 @@ TEST(LossySpecials, BricksWithNanOrInfAreExact) {
     TempDir dir;
     BuildOptions opt;
     opt.brick_inner = {8, 8, 8};
-    if (method == 0) opt.codec = CodecSpec{CodecId::kZfp, 0, 1e-4};
-    else opt.quantize_bits = 16;
+    if (method == 0)
+      opt.codec = CodecSpec{CodecId::kZfp, 0, 1e-4};
+    else
+      opt.quantize_bits = 16;
     auto r = build(desc_of<float>(dims), bytes_of(input), opt, dir.file("n.brick"));
     ASSERT_TRUE(r);
     const LossyInfo& l = *r->description().lossy;
@@ -264,8 +269,10 @@ TEST(LossyOptions, IntegerInputAndBadCombinationsAreRefused) {
   TempDir dir;
   for (int i = 0; i < 2; ++i) {
     BuildOptions opt;
-    if (i == 0) opt.codec = CodecSpec{CodecId::kZfp, 0, 1e-3};
-    else opt.quantize_bits = 8;
+    if (i == 0)
+      opt.codec = CodecSpec{CodecId::kZfp, 0, 1e-3};
+    else
+      opt.quantize_bits = 8;
     MemorySource src(d, data);
     auto r = build_file(src, opt, dir.file("i.brick"));
     ASSERT_FALSE(r);
@@ -302,8 +309,9 @@ TEST(LossyOptions, ZfpCodecText) {
   EXPECT_EQ(parse_codec_spec("zfp:accuracy=0.25")->accuracy, 0.25);
   EXPECT_TRUE(codec_is_lossy(CodecId::kZfp));
   EXPECT_FALSE(codec_is_lossy(CodecId::kZstd));
-  for (const char* bad : {"zfp", "zfp:", "zfp:3", "zfp:accuracy=", "zfp:accuracy=0", "zfp:accuracy=-1", "zfp:accuracy=inf",
-                          "zfp:accuracy=nan", "zfp:accuracy=1e-3x", "zfp:rate=8", "zfp:accuracy=1e999"}) {
+  for (const char* bad :
+       {"zfp", "zfp:", "zfp:3", "zfp:accuracy=", "zfp:accuracy=0", "zfp:accuracy=-1", "zfp:accuracy=inf",
+        "zfp:accuracy=nan", "zfp:accuracy=1e-3x", "zfp:rate=8", "zfp:accuracy=1e999"}) {
     auto r = parse_codec_spec(bad);
     EXPECT_FALSE(r) << bad;
     if (!r) {
@@ -343,8 +351,10 @@ TEST(LossyBuild, ByteIdenticalForAnyThreadCount) {
       BuildOptions opt;
       opt.brick_inner = {8, 8, 8};
       opt.threads = threads;
-      if (method == 0) opt.codec = CodecSpec{CodecId::kZfp, 0, 1e-4};
-      else opt.quantize_bits = 8, opt.codec = CodecSpec{CodecId::kZstd, 1};
+      if (method == 0)
+        opt.codec = CodecSpec{CodecId::kZfp, 0, 1e-4};
+      else
+        opt.quantize_bits = 8, opt.codec = CodecSpec{CodecId::kZstd, 1};
       const std::string path = dir.file("t" + std::to_string(threads) + ".brick");
       ASSERT_TRUE(build(desc_of<float>(dims), bytes_of(input), opt, path));
       files.push_back(read_whole_file(path));

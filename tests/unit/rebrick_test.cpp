@@ -28,7 +28,8 @@ std::vector<std::int16_t> make_field(const Vec3u& dims, std::uint32_t seed) {
   return v;
 }
 
-std::string build(const VolumeDesc& desc, const std::vector<std::int16_t>& v, const BuildOptions& opt, const std::string& path) {
+std::string build(const VolumeDesc& desc, const std::vector<std::int16_t>& v, const BuildOptions& opt,
+                  const std::string& path) {
   MemorySource src(desc, testing::to_bytes(v));
   auto r = build_file(src, opt, path);
   return r ? "" : r.status().message();
@@ -68,7 +69,8 @@ TEST(Rebrick, RandomShapesEqualNativeConversion) {
     auto view = RebrickedView::create(cache, small.inner, small.ghost);
     ASSERT_TRUE(view) << view.status().message();
     BrickCache plain_cache(*big, 1 << 20, CachePolicy::kLru);
-    auto no_table = RebrickedView::create(plain_cache, small.inner, small.ghost == 0 ? 1 : 0);  // no table for this ghost
+    auto no_table =
+        RebrickedView::create(plain_cache, small.inner, small.ghost == 0 ? 1 : 0);  // no table for this ghost
     ASSERT_TRUE(no_table);
     ASSERT_LE(view->level_count(), nat->level_count());
     for (std::size_t k = 0; k < view->level_count(); ++k) {
@@ -153,8 +155,8 @@ TEST(BrickCache, TenBricksInANineBrickCache) {
       EXPECT_LE(cache.resident_bytes(), 9 * brick);
     }
   }
-  EXPECT_EQ(lru_misses, 4u * 10u);  // thrashes: every request of every frame misses
-  EXPECT_LE(aware_misses, 4u * 2u); // at most two misses per frame
+  EXPECT_EQ(lru_misses, 4u * 10u);   // thrashes: every request of every frame misses
+  EXPECT_LE(aware_misses, 4u * 2u);  // at most two misses per frame
 }
 
 TEST(BrickCache, ConcurrentRequestsDecodeEachBrickOnce) {

@@ -116,12 +116,14 @@ TEST(GuidedRenderer, EqualsReferenceForEveryGhostLayoutAndCodec) {
     const char* codec;
     bool shading;
   };
-  const Case cases[] = {{1, brickfmt::Layout::kScanline, "none", false}, {1, brickfmt::Layout::kMorton, "lz4", false},
-                        {2, brickfmt::Layout::kHilbert, "zstd:3", true}, {2, brickfmt::Layout::kRandom, "bzip2", true},
-                        {3, brickfmt::Layout::kMorton, "lz4hc", true},   {4, brickfmt::Layout::kScanline, "zstd", true}};
+  const Case cases[] = {
+      {1, brickfmt::Layout::kScanline, "none", false}, {1, brickfmt::Layout::kMorton, "lz4", false},
+      {2, brickfmt::Layout::kHilbert, "zstd:3", true}, {2, brickfmt::Layout::kRandom, "bzip2", true},
+      {3, brickfmt::Layout::kMorton, "lz4hc", true},   {4, brickfmt::Layout::kScanline, "zstd", true}};
   for (const Case& c : cases) {
     SCOPED_TRACE("ghost " + std::to_string(c.ghost) + " " + brickfmt::layout_name(c.layout) + " " + c.codec);
-    const std::string f = convert("synth:mandelbulb:45x41x38", tmp.file("mb.brick"), opts(12, c.ghost, c.codec, c.layout));
+    const std::string f =
+        convert("synth:mandelbulb:45x41x38", tmp.file("mb.brick"), opts(12, c.ghost, c.codec, c.layout));
     RenderSettings rs;
     rs.shading = c.shading;
     const Rendered g = guided(f, "fire", rs, small_camera());
@@ -175,7 +177,8 @@ TEST(GuidedRenderer, MipAndIsosurfaceMatchTheReference) {
   iso.iso = 0.3;
   const Image mref = reference(m, "fire", iso, small_camera(128, 96));
   EXPECT_GT(brightness(mref), 0.02);
-  EXPECT_GE(psnr(guided(m, "fire", iso, small_camera(128, 96)).image, mref), 35.0);  // hits after a skip: approximate position
+  EXPECT_GE(psnr(guided(m, "fire", iso, small_camera(128, 96)).image, mref),
+            35.0);  // hits after a skip: approximate position
 }
 
 TEST(GuidedRenderer, ZoomingOutUsesCoarserLevelsAndFewerBricks) {
@@ -264,11 +267,20 @@ TEST(GuidedRenderer, SpecialValuesOneVoxelAndOneSlice) {
     const float x = static_cast<float>(i % 23) / 22.f;
     v[i] = x;
     switch (rng() % 16) {
-      case 0: v[i] = std::numeric_limits<float>::quiet_NaN(); break;
-      case 1: v[i] = std::numeric_limits<float>::infinity(); break;
-      case 2: v[i] = -std::numeric_limits<float>::infinity(); break;
-      case 3: v[i] = std::numeric_limits<float>::denorm_min(); break;
-      default: break;
+      case 0:
+        v[i] = std::numeric_limits<float>::quiet_NaN();
+        break;
+      case 1:
+        v[i] = std::numeric_limits<float>::infinity();
+        break;
+      case 2:
+        v[i] = -std::numeric_limits<float>::infinity();
+        break;
+      case 3:
+        v[i] = std::numeric_limits<float>::denorm_min();
+        break;
+      default:
+        break;
     }
   }
   {
@@ -317,7 +329,8 @@ TEST(GuidedRenderer, RealMriMatchesTheReference) {
 // GE scanner, and a 16×16×5 series) — small, but written by other software.
 TEST(GuidedRenderer, RealCtMatchesTheReference) {
   const std::string data = "/usr/lib/python3/dist-packages/pydicom/data/test_files";
-  if (!std::filesystem::exists(data)) GTEST_SKIP() << "pydicom's test files not installed (apt-get install python3-pydicom)";
+  if (!std::filesystem::exists(data))
+    GTEST_SKIP() << "pydicom's test files not installed (apt-get install python3-pydicom)";
   TempDir tmp;
   for (const std::string& input : {data + "/CT_small.dcm", data + "/dicomdirtests/98892001/CT5N"}) {
     SCOPED_TRACE(input);

@@ -85,8 +85,7 @@ u64 ceil_div(u64 a, u64 b) { return a / b + (a % b != 0); }
 struct Superblock {
   u16 major = 0, minor = 0;
   u32 flags = 0;
-  u64 index_offset = 0, index_bytes = 0, index_checksum = 0, payload_offset = 0, file_bytes = 0,
-      super_checksum = 0;
+  u64 index_offset = 0, index_bytes = 0, index_checksum = 0, payload_offset = 0, file_bytes = 0, super_checksum = 0;
 };
 struct Header {
   u32 level_count = 0;
@@ -140,7 +139,7 @@ struct File {
     std::vector<double> level_error;
   };
   bool has_lossy = false;
-  Lossy lossy;  // §4.6 section tag 2 (format ≥ 1.2)
+  Lossy lossy;        // §4.6 section tag 2 (format ≥ 1.2)
   u64 index_end = 0;  // file offset just past the last index byte
 
   u64 scalar() const { return kScalarSize[h.type]; }
@@ -259,8 +258,7 @@ ParseError parse_file(const Bytes& file, File* f) {
     c.get(&lv.first);
     for (int a = 0; a < 3; ++a) {
       const u64 prev = k == 0 ? 1 : f->levels[k - 1].factors[a];
-      if (!is_pow2(lv.factors[a]) || lv.factors[a] < prev || lv.factors[a] > 2 * prev ||
-          lv.factors[a] > (u64{1} << 41))
+      if (!is_pow2(lv.factors[a]) || lv.factors[a] < prev || lv.factors[a] > 2 * prev || lv.factors[a] > (u64{1} << 41))
         return corrupt("L2: factors");
       if (lv.dims[a] != ceil_div(h.dims[a], lv.factors[a])) return corrupt("L2: dims");
       if (lv.grid[a] != ceil_div(lv.dims[a], h.inner[a])) return corrupt("L2: grid");
@@ -355,7 +353,8 @@ ParseError parse_file(const Bytes& file, File* f) {
     for (u32 i = 0; i < sections; ++i) {
       u32 tag = 0, reserved = 0;
       u64 length = 0;
-      if (!c.get(&tag) || !c.get(&reserved) || !c.get(&length) || length > c.remaining()) return corrupt("X1: section header");
+      if (!c.get(&tag) || !c.get(&reserved) || !c.get(&length) || length > c.remaining())
+        return corrupt("X1: section header");
       if (reserved != 0) return corrupt("X1: reserved");
       std::string payload;
       c.get_bytes(length, &payload);
@@ -437,14 +436,19 @@ std::string decode_zfp(const File& f, const Brick& geo, const u8* src, u64 store
     zfp_stream* zs = zfp_stream_open(bs);
     zfp_field* field = zfp_field_alloc();
     std::string err;
-    if (zfp_read_header(zs, field, ZFP_HEADER_FULL) == 0) err = "B4: zfp header";
-    else if (field->type != (f.h.type == 8 ? zfp_type_float : zfp_type_double)) err = "B4: zfp type";
-    else if (field->nx != geo.stored_ext[0] || field->ny != geo.stored_ext[1] || field->nz != geo.stored_ext[2] || field->nw != 0)
+    if (zfp_read_header(zs, field, ZFP_HEADER_FULL) == 0)
+      err = "B4: zfp header";
+    else if (field->type != (f.h.type == 8 ? zfp_type_float : zfp_type_double))
+      err = "B4: zfp type";
+    else if (field->nx != geo.stored_ext[0] || field->ny != geo.stored_ext[1] || field->nz != geo.stored_ext[2] ||
+             field->nw != 0)
       err = "B4: zfp extent";
-    else if (zfp_stream_compression_mode(zs) != zfp_mode_fixed_accuracy) err = "B4: zfp mode";
+    else if (zfp_stream_compression_mode(zs) != zfp_mode_fixed_accuracy)
+      err = "B4: zfp mode";
     if (err.empty()) {
       const std::ptrdiff_t c = static_cast<std::ptrdiff_t>(C);
-      const std::ptrdiff_t nx = static_cast<std::ptrdiff_t>(geo.stored_ext[0]), ny = static_cast<std::ptrdiff_t>(geo.stored_ext[1]);
+      const std::ptrdiff_t nx = static_cast<std::ptrdiff_t>(geo.stored_ext[0]),
+                           ny = static_cast<std::ptrdiff_t>(geo.stored_ext[1]);
       zfp_field_set_pointer(field, raw_out->data() + j * f.scalar());
       zfp_field_set_stride_3d(field, c, c * nx, c * nx * ny);
       if (zfp_decompress(zs, field) != lengths[j]) err = "B4: zfp stream length";
@@ -465,7 +469,8 @@ std::string decode_brick(const File& f, const Bytes& file, std::size_t k, u64 lo
   raw_out->assign(full, 0);
   if (r.flags & 1u) {  // §9.2: repeat the one voxel
     for (u64 i = 0; i < full; i += f.voxel_bytes())
-      for (u32 j = 0; j < f.h.comps; ++j) std::memcpy(raw_out->data() + i + j * f.scalar(), r.min[j].data(), f.scalar());
+      for (u32 j = 0; j < f.h.comps; ++j)
+        std::memcpy(raw_out->data() + i + j * f.scalar(), r.min[j].data(), f.scalar());
     return "";
   }
   const u8* src = file.data() + r.offset;
@@ -715,15 +720,20 @@ std::vector<u64> hilbert_order(const Grid& g) {
     gilbert({0, 0, 0}, {0, 0, gz}, {gx, 0, 0}, {0, gy, 0}, pts);
   }
   std::vector<u64> o;
-  for (const V3& q : pts) o.push_back(static_cast<u64>(q.x) + g[0] * (static_cast<u64>(q.y) + g[1] * static_cast<u64>(q.z)));
+  for (const V3& q : pts)
+    o.push_back(static_cast<u64>(q.x) + g[0] * (static_cast<u64>(q.y) + g[1] * static_cast<u64>(q.z)));
   return o;
 }
 std::vector<u64> curve_order(int layout, const Grid& g, u64 seed) {
   switch (layout) {
-    case 0: return scanline_order(g);
-    case 1: return morton_order(g);
-    case 2: return hilbert_order(g);
-    default: return random_order(g, seed);
+    case 0:
+      return scanline_order(g);
+    case 1:
+      return morton_order(g);
+    case 2:
+      return hilbert_order(g);
+    default:
+      return random_order(g, seed);
   }
 }
 
@@ -815,7 +825,8 @@ Bytes expected_float_mean(const File& f, const Bytes& level0, std::size_t k) {
   std::vector<W> sums(f.levels[0].voxels() * C);
   for (u64 i = 0; i < sums.size(); ++i) {
     const u64 b = load_bits(level0.data() + i * s, s);
-    sums[i] = s == 4 ? static_cast<W>(std::bit_cast<float>(static_cast<u32>(b))) : static_cast<W>(std::bit_cast<double>(b));
+    sums[i] =
+        s == 4 ? static_cast<W>(std::bit_cast<float>(static_cast<u32>(b))) : static_cast<W>(std::bit_cast<double>(b));
   }
   for (std::size_t j = 1; j <= k; ++j) {
     const Level& fine = f.levels[j - 1];
@@ -825,7 +836,8 @@ Bytes expected_float_mean(const File& f, const Bytes& level0, std::size_t k) {
       for (u64 y = 0; y < coarse.dims[1]; ++y)
         for (u64 x = 0; x < coarse.dims[0]; ++x) {
           const std::vector<u64> ch = children(fine, coarse, x, y, z);
-          const u64 per_plane = ch.size() / ((coarse.factors[2] != fine.factors[2] && 2 * z + 1 < fine.dims[2]) ? 2 : 1);
+          const u64 per_plane =
+              ch.size() / ((coarse.factors[2] != fine.factors[2] && 2 * z + 1 < fine.dims[2]) ? 2 : 1);
           for (u32 c = 0; c < C; ++c) {
             W total{};
             for (u64 p = 0; p < ch.size() / per_plane; ++p) {
@@ -891,7 +903,8 @@ Bytes expected_level(const File& f, const LevelData& data, std::size_t k) {
             result = int_bits(round_half_even(sum, count), type);
           } else {
             std::vector<u64> bits;
-            for (u64 child : children(f.levels[k - 1], lv, x, y, z)) bits.push_back(scalar_at(f, data[k - 1], child, c));
+            for (u64 child : children(f.levels[k - 1], lv, x, y, z))
+              bits.push_back(scalar_at(f, data[k - 1], child, c));
             result = reduce(f.h.downsample, bits, type);
           }
           std::memcpy(out.data() + v * f.voxel_bytes() + c * s, &result, s);
@@ -982,16 +995,26 @@ std::vector<std::byte> fill_volume(const Case& cs) {
 
 std::vector<std::byte> make_volume(const Case& cs) {
   switch (cs.type) {
-    case VoxelType::kU8: return fill_volume<std::uint8_t>(cs);
-    case VoxelType::kI8: return fill_volume<std::int8_t>(cs);
-    case VoxelType::kU16: return fill_volume<std::uint16_t>(cs);
-    case VoxelType::kI16: return fill_volume<std::int16_t>(cs);
-    case VoxelType::kU32: return fill_volume<std::uint32_t>(cs);
-    case VoxelType::kI32: return fill_volume<std::int32_t>(cs);
-    case VoxelType::kU64: return fill_volume<std::uint64_t>(cs);
-    case VoxelType::kI64: return fill_volume<std::int64_t>(cs);
-    case VoxelType::kF32: return fill_volume<float>(cs);
-    case VoxelType::kF64: return fill_volume<double>(cs);
+    case VoxelType::kU8:
+      return fill_volume<std::uint8_t>(cs);
+    case VoxelType::kI8:
+      return fill_volume<std::int8_t>(cs);
+    case VoxelType::kU16:
+      return fill_volume<std::uint16_t>(cs);
+    case VoxelType::kI16:
+      return fill_volume<std::int16_t>(cs);
+    case VoxelType::kU32:
+      return fill_volume<std::uint32_t>(cs);
+    case VoxelType::kI32:
+      return fill_volume<std::int32_t>(cs);
+    case VoxelType::kU64:
+      return fill_volume<std::uint64_t>(cs);
+    case VoxelType::kI64:
+      return fill_volume<std::int64_t>(cs);
+    case VoxelType::kF32:
+      return fill_volume<float>(cs);
+    case VoxelType::kF64:
+      return fill_volume<double>(cs);
   }
   return {};
 }
@@ -1135,9 +1158,15 @@ TEST_P(SpecReader, ParsesAndCrossChecksTheLibrary) {
           EXPECT_EQ(rec.level, 0);
         }
       }
-      if (s == 1) { EXPECT_EQ(rec.filters & 1u, 0u) << "no shuffle for 1-byte types"; }
-      if (cs.shuffle == ShuffleMode::kOff) { EXPECT_EQ(rec.filters & 1u, 0u); }
-      if (cs.shuffle == ShuffleMode::kOn && rec.codec != 0 && s > 1) { EXPECT_EQ(rec.filters & 1u, 1u); }
+      if (s == 1) {
+        EXPECT_EQ(rec.filters & 1u, 0u) << "no shuffle for 1-byte types";
+      }
+      if (cs.shuffle == ShuffleMode::kOff) {
+        EXPECT_EQ(rec.filters & 1u, 0u);
+      }
+      if (cs.shuffle == ShuffleMode::kOn && rec.codec != 0 && s > 1) {
+        EXPECT_EQ(rec.filters & 1u, 1u);
+      }
 
       // §8: decode with the spec pipeline and compare with the library, byte for byte.
       Bytes raw;
@@ -1189,7 +1218,8 @@ TEST_P(SpecReader, ParsesAndCrossChecksTheLibrary) {
             }
             if (!inner) continue;
             const u64 at = src[0] + lv.dims[0] * (src[1] + lv.dims[1] * src[2]);
-            std::memcpy(levels[k].data() + at * vb, raw.data() + (x + geo.stored_ext[0] * (y + geo.stored_ext[1] * z)) * vb, vb);
+            std::memcpy(levels[k].data() + at * vb,
+                        raw.data() + (x + geo.stored_ext[0] * (y + geo.stored_ext[1] * z)) * vb, vb);
           }
     }
   }
@@ -1220,9 +1250,15 @@ TEST_P(SpecReader, ParsesAndCrossChecksTheLibrary) {
   if (codec->id != CodecId::kNone && cs.fill != Fill::kNoise && cs.fill != Fill::kAllNaN) {
     EXPECT_GT(compressed, 0u) << "the codec path was not exercised";
   }
-  if (cs.shuffle == ShuffleMode::kOn && s > 1) { EXPECT_GT(shuffled, 0u) << "the shuffle path was not exercised"; }
-  if (cs.fill == Fill::kNoise) { EXPECT_GT(raw_fallbacks, 0u) << "incompressible bricks must be stored raw (§8.4)"; }
-  if (cs.fill == Fill::kAllNaN) { EXPECT_EQ(f.sb.payload_offset, f.sb.file_bytes) << "every brick is constant"; }
+  if (cs.shuffle == ShuffleMode::kOn && s > 1) {
+    EXPECT_GT(shuffled, 0u) << "the shuffle path was not exercised";
+  }
+  if (cs.fill == Fill::kNoise) {
+    EXPECT_GT(raw_fallbacks, 0u) << "incompressible bricks must be stored raw (§8.4)";
+  }
+  if (cs.fill == Fill::kAllNaN) {
+    EXPECT_EQ(f.sb.payload_offset, f.sb.file_bytes) << "every brick is constant";
+  }
 
   // §4.6: every sub-brick record equals the §9.1 min/max of that small brick's stored box
   // (inner ± its ghost, clamped), recomputed from the decoded level.
@@ -1240,7 +1276,8 @@ TEST_P(SpecReader, ParsesAndCrossChecksTheLibrary) {
             u64 lo3[3], hi3[3];
             for (int a = 0; a < 3; ++a) {
               const std::int64_t lo = static_cast<std::int64_t>(b[a] * t.inner[a]) - t.ghost;
-              const std::int64_t hi = static_cast<std::int64_t>(std::min<u64>((b[a] + 1) * t.inner[a], lv.dims[a])) + t.ghost;
+              const std::int64_t hi =
+                  static_cast<std::int64_t>(std::min<u64>((b[a] + 1) * t.inner[a], lv.dims[a])) + t.ghost;
               lo3[a] = static_cast<u64>(std::max<std::int64_t>(lo, 0));
               hi3[a] = static_cast<u64>(std::min<std::int64_t>(hi, static_cast<std::int64_t>(lv.dims[a])));
             }
@@ -1256,16 +1293,23 @@ TEST_P(SpecReader, ParsesAndCrossChecksTheLibrary) {
                     if (!first_voxel) first_voxel = vox;
                     all_equal = all_equal && std::memcmp(vox, first_voxel, vb) == 0;
                     const u64 bits = load_bits(vox + c * s, s);
-                    if (!have_first) { first = bits; have_first = true; }
+                    if (!have_first) {
+                      first = bits;
+                      have_first = true;
+                    }
                     if (is_nan(bits, type)) continue;
-                    if (!seen) { lo = hi = bits; seen = true; continue; }
+                    if (!seen) {
+                      lo = hi = bits;
+                      seen = true;
+                      continue;
+                    }
                     if (value_less(bits, lo, type)) lo = bits;
                     if (value_less(hi, bits, type)) hi = bits;
                   }
               if (!seen || all_equal) lo = hi = first;
               EXPECT_EQ(load_bits(t.records.data() + at_rec + 8 * c, 8), lo)
-                  << "sub-brick " << t.inner[0] << "," << t.inner[1] << "," << t.inner[2] << " g" << t.ghost << " level " << k
-                  << " brick " << bx << "," << by << "," << bz << " min";
+                  << "sub-brick " << t.inner[0] << "," << t.inner[1] << "," << t.inner[2] << " g" << t.ghost
+                  << " level " << k << " brick " << bx << "," << by << "," << bz << " min";
               EXPECT_EQ(load_bits(t.records.data() + at_rec + 8 * (h.comps + c), 8), hi)
                   << "sub-brick level " << k << " brick " << bx << "," << by << "," << bz << " max";
             }
@@ -1346,36 +1390,181 @@ TEST_P(SpecReader, ParsesAndCrossChecksTheLibrary) {
 }
 
 const Case kCases[] = {
-    {"u8_lz4_scanline_mean", VoxelType::kU8, 1, {37, 29, 23}, {1, 1, 1}, {8, 8, 8}, 1, "lz4", ShuffleMode::kAuto,
-     Layout::kScanline, 0, DownsampleFilter::kMean, Fill::kSmooth},
-    {"i8_lz4hc_morton_mode", VoxelType::kI8, 1, {17, 13, 11}, {1, 1, 1}, {5, 4, 3}, 2, "lz4hc", ShuffleMode::kAuto,
-     Layout::kMorton, 0, DownsampleFilter::kMode, Fill::kLabels},
-    {"u16_lz4_hilbert_min_aniso", VoxelType::kU16, 1, {64, 64, 3}, {0.3, 0.3, 5}, {16, 16, 16}, 1, "lz4",
-     ShuffleMode::kAuto, Layout::kHilbert, 0, DownsampleFilter::kMin, Fill::kSmooth},
-    {"i16x2_zstd_morton_median", VoxelType::kI16, 2, {40, 21, 19}, {0.5, 0.5, 1.2}, {16, 8, 4}, 2, "zstd:5",
-     ShuffleMode::kOn, Layout::kMorton, 0, DownsampleFilter::kMedian, Fill::kSmooth},
-    {"u32x2_bzip2_scanline_mean", VoxelType::kU32, 2, {20, 20, 20}, {1, 1, 1}, {8, 8, 8}, 3, "bzip2:1",
-     ShuffleMode::kOn, Layout::kScanline, 0, DownsampleFilter::kMean, Fill::kExtremes},
-    {"i32_zstd_random_nearest_noise", VoxelType::kI32, 1, {31, 31, 31}, {1, 1, 1}, {16, 16, 16}, 0, "zstd:3",
-     ShuffleMode::kAuto, Layout::kRandom, 7, DownsampleFilter::kNearest, Fill::kNoise},
-    {"u64x4_none_hilbert_mode", VoxelType::kU64, 4, {30, 30, 9}, {0.3, 0.3, 2}, {8, 8, 8}, 1, "none",
-     ShuffleMode::kAuto, Layout::kHilbert, 0, DownsampleFilter::kMode, Fill::kLabels},
-    {"i64_zstd_morton_mean_extremes", VoxelType::kI64, 1, {25, 18, 20}, {1, 1, 1}, {6, 6, 6}, 0, "zstd:1",
-     ShuffleMode::kOff, Layout::kMorton, 0, DownsampleFilter::kMean, Fill::kExtremes},
-    {"f32_bzip2_hilbert_mean_specials", VoxelType::kF32, 1, {33, 17, 45}, {1, 1, 1}, {8, 8, 8}, 1, "bzip2:9",
-     ShuffleMode::kAuto, Layout::kHilbert, 0, DownsampleFilter::kMean, Fill::kSpecials},
-    {"f32x2_lz4_random_median_specials", VoxelType::kF32, 2, {21, 19, 17}, {1, 2, 1}, {8, 4, 8}, 2, "lz4",
-     ShuffleMode::kOn, Layout::kRandom, 99, DownsampleFilter::kMedian, Fill::kSpecials},
-    {"f32_all_nan_nearest", VoxelType::kF32, 1, {10, 10, 10}, {1, 1, 1}, {4, 4, 4}, 1, "lz4", ShuffleMode::kAuto,
-     Layout::kScanline, 0, DownsampleFilter::kNearest, Fill::kAllNaN},
-    {"f64x3_lz4hc_random_max_specials", VoxelType::kF64, 3, {19, 23, 17}, {1, 1, 1}, {7, 5, 6}, 4, "lz4hc:4",
-     ShuffleMode::kAuto, Layout::kRandom, 12345, DownsampleFilter::kMax, Fill::kSpecials},
-    {"f64_zstd_hilbert_mean_specials", VoxelType::kF64, 1, {26, 22, 18}, {0.7, 0.7, 0.5}, {8, 8, 8}, 1, "zstd:19",
-     ShuffleMode::kAuto, Layout::kHilbert, 0, DownsampleFilter::kMean, Fill::kSpecials},
+    {"u8_lz4_scanline_mean",
+     VoxelType::kU8,
+     1,
+     {37, 29, 23},
+     {1, 1, 1},
+     {8, 8, 8},
+     1,
+     "lz4",
+     ShuffleMode::kAuto,
+     Layout::kScanline,
+     0,
+     DownsampleFilter::kMean,
+     Fill::kSmooth},
+    {"i8_lz4hc_morton_mode",
+     VoxelType::kI8,
+     1,
+     {17, 13, 11},
+     {1, 1, 1},
+     {5, 4, 3},
+     2,
+     "lz4hc",
+     ShuffleMode::kAuto,
+     Layout::kMorton,
+     0,
+     DownsampleFilter::kMode,
+     Fill::kLabels},
+    {"u16_lz4_hilbert_min_aniso",
+     VoxelType::kU16,
+     1,
+     {64, 64, 3},
+     {0.3, 0.3, 5},
+     {16, 16, 16},
+     1,
+     "lz4",
+     ShuffleMode::kAuto,
+     Layout::kHilbert,
+     0,
+     DownsampleFilter::kMin,
+     Fill::kSmooth},
+    {"i16x2_zstd_morton_median",
+     VoxelType::kI16,
+     2,
+     {40, 21, 19},
+     {0.5, 0.5, 1.2},
+     {16, 8, 4},
+     2,
+     "zstd:5",
+     ShuffleMode::kOn,
+     Layout::kMorton,
+     0,
+     DownsampleFilter::kMedian,
+     Fill::kSmooth},
+    {"u32x2_bzip2_scanline_mean",
+     VoxelType::kU32,
+     2,
+     {20, 20, 20},
+     {1, 1, 1},
+     {8, 8, 8},
+     3,
+     "bzip2:1",
+     ShuffleMode::kOn,
+     Layout::kScanline,
+     0,
+     DownsampleFilter::kMean,
+     Fill::kExtremes},
+    {"i32_zstd_random_nearest_noise",
+     VoxelType::kI32,
+     1,
+     {31, 31, 31},
+     {1, 1, 1},
+     {16, 16, 16},
+     0,
+     "zstd:3",
+     ShuffleMode::kAuto,
+     Layout::kRandom,
+     7,
+     DownsampleFilter::kNearest,
+     Fill::kNoise},
+    {"u64x4_none_hilbert_mode",
+     VoxelType::kU64,
+     4,
+     {30, 30, 9},
+     {0.3, 0.3, 2},
+     {8, 8, 8},
+     1,
+     "none",
+     ShuffleMode::kAuto,
+     Layout::kHilbert,
+     0,
+     DownsampleFilter::kMode,
+     Fill::kLabels},
+    {"i64_zstd_morton_mean_extremes",
+     VoxelType::kI64,
+     1,
+     {25, 18, 20},
+     {1, 1, 1},
+     {6, 6, 6},
+     0,
+     "zstd:1",
+     ShuffleMode::kOff,
+     Layout::kMorton,
+     0,
+     DownsampleFilter::kMean,
+     Fill::kExtremes},
+    {"f32_bzip2_hilbert_mean_specials",
+     VoxelType::kF32,
+     1,
+     {33, 17, 45},
+     {1, 1, 1},
+     {8, 8, 8},
+     1,
+     "bzip2:9",
+     ShuffleMode::kAuto,
+     Layout::kHilbert,
+     0,
+     DownsampleFilter::kMean,
+     Fill::kSpecials},
+    {"f32x2_lz4_random_median_specials",
+     VoxelType::kF32,
+     2,
+     {21, 19, 17},
+     {1, 2, 1},
+     {8, 4, 8},
+     2,
+     "lz4",
+     ShuffleMode::kOn,
+     Layout::kRandom,
+     99,
+     DownsampleFilter::kMedian,
+     Fill::kSpecials},
+    {"f32_all_nan_nearest",
+     VoxelType::kF32,
+     1,
+     {10, 10, 10},
+     {1, 1, 1},
+     {4, 4, 4},
+     1,
+     "lz4",
+     ShuffleMode::kAuto,
+     Layout::kScanline,
+     0,
+     DownsampleFilter::kNearest,
+     Fill::kAllNaN},
+    {"f64x3_lz4hc_random_max_specials",
+     VoxelType::kF64,
+     3,
+     {19, 23, 17},
+     {1, 1, 1},
+     {7, 5, 6},
+     4,
+     "lz4hc:4",
+     ShuffleMode::kAuto,
+     Layout::kRandom,
+     12345,
+     DownsampleFilter::kMax,
+     Fill::kSpecials},
+    {"f64_zstd_hilbert_mean_specials",
+     VoxelType::kF64,
+     1,
+     {26, 22, 18},
+     {0.7, 0.7, 0.5},
+     {8, 8, 8},
+     1,
+     "zstd:19",
+     ShuffleMode::kAuto,
+     Layout::kHilbert,
+     0,
+     DownsampleFilter::kMean,
+     Fill::kSpecials},
 };
 
 INSTANTIATE_TEST_SUITE_P(Cases, SpecReader, ::testing::ValuesIn(kCases),
-                         [](const ::testing::TestParamInfo<Case>& param_info) { return std::string(param_info.param.name); });
+                         [](const ::testing::TestParamInfo<Case>& param_info) {
+                           return std::string(param_info.param.name);
+                         });
 
 // §15 test vectors, through the spec's own algorithms (and so through this reader's code).
 TEST(SpecReaderVectors, ChecksumsKeysAndCurves) {
@@ -1518,7 +1707,10 @@ TEST(SpecReaderVectors, VersionAndReservedRules) {
   // Appended and truncated files.
   for (int delta : {+1, -1}) {
     b = good;
-    if (delta > 0) b.push_back(0); else b.pop_back();
+    if (delta > 0)
+      b.push_back(0);
+    else
+      b.pop_back();
     File g;
     EXPECT_TRUE(parse_file(b, &g));
     write(b);
@@ -1549,8 +1741,10 @@ std::vector<std::byte> lossy_volume(const LossyCase& lc) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> noise(-1.0, 1.0);
   for (u64 i = 0; i < n; ++i) {
-    const u64 voxel = i / lc.comps, x = voxel % lc.dims[0], y = voxel / lc.dims[0] % lc.dims[1], z = voxel / lc.dims[0] / lc.dims[1];
-    const double smooth = std::sin(0.3 * double(x)) * std::cos(0.2 * double(y)) + 0.05 * double(z) + double(i % lc.comps);
+    const u64 voxel = i / lc.comps, x = voxel % lc.dims[0], y = voxel / lc.dims[0] % lc.dims[1],
+              z = voxel / lc.dims[0] / lc.dims[1];
+    const double smooth =
+        std::sin(0.3 * double(x)) * std::cos(0.2 * double(y)) + 0.05 * double(z) + double(i % lc.comps);
     v[i] = static_cast<T>(x < lc.dims[0] / 2 ? smooth : smooth + 0.01 * noise(rng));
   }
   if (lc.specials) {
@@ -1638,8 +1832,10 @@ TEST_P(SpecReaderLossy, DecodesFromTheSpecAndKeepsTheRecordedBounds) {
           ASSERT_EQ(a, b) << "an exact brick differs";
           continue;
         }
-        const long double e = std::fabs(static_cast<long double>(float_value(a, f.h.type)) - static_cast<long double>(fb));
-        ASSERT_LE(e, static_cast<long double>(l.level_error[k])) << "level " << k << " brick " << local << " scalar " << i;
+        const long double e =
+            std::fabs(static_cast<long double>(float_value(a, f.h.type)) - static_cast<long double>(fb));
+        ASSERT_LE(e, static_cast<long double>(l.level_error[k]))
+            << "level " << k << " brick " << local << " scalar " << i;
         if (!lc.quantize) {
           ASSERT_LE(e, static_cast<long double>(l.nominal));
         }
@@ -1672,7 +1868,10 @@ TEST_P(SpecReaderLossy, DecodesFromTheSpecAndKeepsTheRecordedBounds) {
             const u64 i = ((z + g) * geo.stored_ext[1] + (y + g)) * geo.stored_ext[0] + (x + g);
             for (u64 j = 0; j < C; ++j) {
               const u64 v = load_bits(mine.data() + (i * C + j) * s, s);
-              if (is_nan(v, f.h.type)) ++nans[j]; else ++bins[j][histogram_bin(v, f.h.type)];
+              if (is_nan(v, f.h.type))
+                ++nans[j];
+              else
+                ++bins[j][histogram_bin(v, f.h.type)];
             }
           }
     }
@@ -1703,7 +1902,8 @@ const LossyCase kLossyCases[] = {
 INSTANTIATE_TEST_SUITE_P(Cases, SpecReaderLossy, ::testing::ValuesIn(kLossyCases),
                          [](const ::testing::TestParamInfo<LossyCase>& p) {
                            std::string n = p.param.name;
-                           for (char& ch : n) if (ch == '-' || ch == '.') ch = '_';
+                           for (char& ch : n)
+                             if (ch == '-' || ch == '.') ch = '_';
                            return n;
                          });
 

@@ -124,8 +124,9 @@ brickfmt::Result<BuildResult> build_in_child(const InputSpec& input, const brick
   }
   Wire w;
   if (bytes.size() < sizeof w || !WIFEXITED(wstatus))
-    return brickfmt::internal_error("the build of " + output + " died" +
-                                    (WIFSIGNALED(wstatus) ? " (signal " + std::to_string(WTERMSIG(wstatus)) + ")" : ""));
+    return brickfmt::internal_error(
+        "the build of " + output + " died" +
+        (WIFSIGNALED(wstatus) ? " (signal " + std::to_string(WTERMSIG(wstatus)) + ")" : ""));
   std::memcpy(&w, bytes.data(), sizeof w);
   if (w.code != 0) {
     const std::string msg = bytes.substr(sizeof w, w.message_bytes);

@@ -50,8 +50,7 @@ DataError compare_data(std::span<const float> lossless, std::span<const float> l
     ++n;
   }
   const double rmse = n ? std::sqrt(sum / double(n)) : 0;
-  e.psnr_db = rmse == 0 ? std::numeric_limits<double>::infinity()
-                        : 20 * std::log10((range > 0 ? range : 1) / rmse);
+  e.psnr_db = rmse == 0 ? std::numeric_limits<double>::infinity() : 20 * std::log10((range > 0 ? range : 1) / rmse);
   return e;
 }
 

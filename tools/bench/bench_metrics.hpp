@@ -37,7 +37,7 @@ struct Candidate {
   double render_ms = 0;  // steady per-frame time
 };
 struct Recommendation {
-  std::optional<std::size_t> fastest_within_size;   // index into the candidates
+  std::optional<std::size_t> fastest_within_size;  // index into the candidates
   std::optional<std::size_t> smallest_within_time;
 };
 // Fastest render among files ≤ size_budget bytes; smallest file among renders ≤

@@ -32,14 +32,17 @@ std::vector<double> nice_ticks(double lo, double hi, int n) {
       break;
     }
   std::vector<double> t;
-  for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + step * 1e-9; v += step) t.push_back(std::abs(v) < step * 1e-9 ? 0 : v);
+  for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + step * 1e-9; v += step)
+    t.push_back(std::abs(v) < step * 1e-9 ? 0 : v);
   return t;
 }
 
 std::string tick_text(double v) {
   char buf[32];
-  if (v != 0 && (std::abs(v) >= 1e5 || std::abs(v) < 1e-3)) std::snprintf(buf, sizeof buf, "%.0e", v);
-  else std::snprintf(buf, sizeof buf, "%g", v);
+  if (v != 0 && (std::abs(v) >= 1e5 || std::abs(v) < 1e-3))
+    std::snprintf(buf, sizeof buf, "%.0e", v);
+  else
+    std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
 
@@ -139,8 +142,7 @@ brickfmt::Status write_line_chart(const std::string& path, const LineChart& char
         OIIO::ImageBufAlgo::render_line(img, ox, oy + 1, X, Y + 1, {c, 3});
       }
       OIIO::ImageBufAlgo::render_box(img, X - 3, Y - 3, X + 3, Y + 3, {c, 3}, true);
-      if (j < s.labels.size() && !s.labels[j].empty())
-        text(img, X + 6, Y - 6, s.labels[j], 12, AX::Left, AY::Baseline);
+      if (j < s.labels.size() && !s.labels[j].empty()) text(img, X + 6, Y - 6, s.labels[j], 12, AX::Left, AY::Baseline);
       ox = X;
       oy = Y;
       have_prev = true;

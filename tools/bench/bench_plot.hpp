@@ -19,7 +19,7 @@ struct Series {
 
 struct LineChart {
   std::string title, x_label, y_label;  // labels carry their units, e.g. "stored size (MiB)"
-  bool log_x = false;                    // log2 axis (brick sizes)
+  bool log_x = false;                   // log2 axis (brick sizes)
   bool y_from_zero = true;
   std::vector<Series> series;
 };

@@ -19,7 +19,7 @@ struct ReadResult {
   double resident_after_drop = 0;  // fraction of the file's pages still cached after the drop
   double io_cold_ms = 0;           // 0 when !cold
   double io_warm_ms = 0;
-  double read_decode_ms = 0;       // read_brick, warm
+  double read_decode_ms = 0;  // read_brick, warm
   double decode_ms() const { return read_decode_ms > io_warm_ms ? read_decode_ms - io_warm_ms : 0; }
 };
 

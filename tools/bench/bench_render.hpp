@@ -34,9 +34,9 @@ struct BrickId {
 };
 
 struct SequenceResult {
-  double steady_ms = 0;        // median over the views of each view's median steady frame
-  double frames_per_view = 0;  // mean frames to convergence
-  double converge_ms = 0;      // all views, paging included
+  double steady_ms = 0;                 // median over the views of each view's median steady frame
+  double frames_per_view = 0;           // mean frames to convergence
+  double converge_ms = 0;               // all views, paging included
   std::uint64_t working_set_bytes = 0;  // median over the views (float bytes in the pool)
   std::uint64_t dataset_bytes = 0;      // every brick of the source as float
   bool converged = true;

@@ -24,7 +24,9 @@ std::string db(std::optional<double> v) {
   if (!v) return "";
   return std::isinf(*v) ? "inf" : fmt("%.1f", *v);
 }
-nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf")); }
+nlohmann::json jnum(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf"));
+}
 nlohmann::json jopt(std::optional<double> v) { return v ? jnum(*v) : nlohmann::json(nullptr); }
 
 std::vector<Candidate> candidates(const std::vector<Row>& rows, std::vector<std::size_t>* index) {
@@ -44,15 +46,19 @@ void print_rule(std::FILE* out, int n) {
 }
 
 nlohmann::json sequence_json(const SequenceRow& s) {
-  nlohmann::json j{{"steady_ms", s.render.steady_ms}, {"frames_per_view", s.render.frames_per_view},
-                   {"converge_ms", s.render.converge_ms}, {"working_set_bytes", s.render.working_set_bytes},
+  nlohmann::json j{{"steady_ms", s.render.steady_ms},         {"frames_per_view", s.render.frames_per_view},
+                   {"converge_ms", s.render.converge_ms},     {"working_set_bytes", s.render.working_set_bytes},
                    {"dataset_bytes", s.render.dataset_bytes}, {"converged", s.render.converged},
                    {"bricks_paged", s.render.bricks.size()}};
   if (s.read)
-    j["read"] = {{"bricks", s.read->bricks}, {"stored_bytes", s.read->stored_bytes},
-                 {"decoded_bytes", s.read->decoded_bytes}, {"cold", s.read->cold},
-                 {"resident_after_drop", s.read->resident_after_drop}, {"io_cold_ms", s.read->io_cold_ms},
-                 {"io_warm_ms", s.read->io_warm_ms}, {"read_decode_ms", s.read->read_decode_ms},
+    j["read"] = {{"bricks", s.read->bricks},
+                 {"stored_bytes", s.read->stored_bytes},
+                 {"decoded_bytes", s.read->decoded_bytes},
+                 {"cold", s.read->cold},
+                 {"resident_after_drop", s.read->resident_after_drop},
+                 {"io_cold_ms", s.read->io_cold_ms},
+                 {"io_warm_ms", s.read->io_warm_ms},
+                 {"read_decode_ms", s.read->read_decode_ms},
                  {"decode_ms", s.read->decode_ms()}};
   return j;
 }
@@ -61,23 +67,32 @@ nlohmann::json sequence_json(const SequenceRow& s) {
 
 const char* row_kind_name(RowKind k) {
   switch (k) {
-    case RowKind::kGrid: return "grid";
-    case RowKind::kServed: return "served";
-    case RowKind::kLossy: return "lossy";
-    case RowKind::kLodBias: return "lod-bias";
-    case RowKind::kRate: return "rate";
+    case RowKind::kGrid:
+      return "grid";
+    case RowKind::kServed:
+      return "served";
+    case RowKind::kLossy:
+      return "lossy";
+    case RowKind::kLodBias:
+      return "lod-bias";
+    case RowKind::kRate:
+      return "rate";
   }
   return "?";
 }
 
 void print_tables(std::FILE* out, const RunInfo& info, const std::vector<Row>& rows) {
   std::fprintf(out, "## brick-bench: `%s` (%s)\n\n", info.input.c_str(), info.volume.c_str());
-  std::fprintf(out, "`%s`\n\n%s, %s. Renders %ux%u, transfer function `%s`, DVR, rotation of %u views, zoom-in of %u views "
-                    "(zoom 0.5 to 4), steady time = median of %u re-renders per view with its bricks resident, median over the views.\n\n",
-               info.command.c_str(), info.machine.c_str(), info.started.c_str(), info.width, info.height, info.tf.c_str(),
-               info.rotation_views, info.zoom_views, info.steady_frames);
+  std::fprintf(out,
+               "`%s`\n\n%s, %s. Renders %ux%u, transfer function `%s`, DVR, rotation of %u views, zoom-in of %u views "
+               "(zoom 0.5 to 4), steady time = median of %u re-renders per view with its bricks resident, median over "
+               "the views.\n\n",
+               info.command.c_str(), info.machine.c_str(), info.started.c_str(), info.width, info.height,
+               info.tf.c_str(), info.rotation_views, info.zoom_views, info.steady_frames);
   std::fprintf(out, "### Storage and build (Fig. 3.6, 3.8)\n\n");
-  std::fprintf(out, "| setting | stored MiB | ratio | ghost overhead measured | formula ((b+2g)/b)^3 | build s | MB/s | peak RSS MiB | per-level MiB (0, 1, ...) |\n");
+  std::fprintf(out,
+               "| setting | stored MiB | ratio | ghost overhead measured | formula ((b+2g)/b)^3 | build s | MB/s | "
+               "peak RSS MiB | per-level MiB (0, 1, ...) |\n");
   print_rule(out, 9);
   for (const Row& r : rows) {
     if (r.kind != RowKind::kGrid && r.kind != RowKind::kLossy) continue;
@@ -87,13 +102,18 @@ void print_tables(std::FILE* out, const RunInfo& info, const std::vector<Row>& r
     const BuildResult b = r.build.value_or(BuildResult{});
     std::fprintf(out, "| %s | %.2f | %.2f | %.3f | %.3f | %.2f | %.0f | %.0f | %s |\n", r.name.c_str(),
                  double(r.file_bytes) / kMiB, r.file_bytes ? double(r.input_bytes) / double(r.file_bytes) : 0,
-                 r.ghost_measured, r.ghost_formula, b.seconds, b.seconds > 0 ? double(b.input_bytes) / b.seconds / 1e6 : 0,
-                 double(b.peak_rss_bytes) / kMiB, levels.c_str());
+                 r.ghost_measured, r.ghost_formula, b.seconds,
+                 b.seconds > 0 ? double(b.input_bytes) / b.seconds / 1e6 : 0, double(b.peak_rss_bytes) / kMiB,
+                 levels.c_str());
   }
   std::fprintf(out, "\n### Read: every brick the renderer paged, I/O apart from decoding (Fig. 3.7)\n\n");
-  std::fprintf(out, "Page cache %s.\n\n", info.cold_possible ? "dropped before the cold pass (fdatasync + posix_fadvise DONTNEED, checked with mincore)"
-                                                           : "could NOT be dropped on this machine: the cold column is empty");
-  std::fprintf(out, "| setting | path | bricks | stored MiB | decoded MiB | I/O cold ms | I/O warm ms | decode ms | read+decode ms |\n");
+  std::fprintf(out, "Page cache %s.\n\n",
+               info.cold_possible
+                   ? "dropped before the cold pass (fdatasync + posix_fadvise DONTNEED, checked with mincore)"
+                   : "could NOT be dropped on this machine: the cold column is empty");
+  std::fprintf(out,
+               "| setting | path | bricks | stored MiB | decoded MiB | I/O cold ms | I/O warm ms | decode ms | "
+               "read+decode ms |\n");
   print_rule(out, 9);
   for (const Row& r : rows) {
     if (r.kind != RowKind::kGrid) continue;
@@ -107,7 +127,9 @@ void print_tables(std::FILE* out, const RunInfo& info, const std::vector<Row>& r
     }
   }
   std::fprintf(out, "\n### Render (Table 3.1, Fig. 3.4, 3.5)\n\n");
-  std::fprintf(out, "| setting | bricks | rotation ms/frame | frames to converge | converge ms | working set MiB (%% of data) | zoom-in ms/frame | frames to converge | converge ms | working set MiB (%% of data) |\n");
+  std::fprintf(out,
+               "| setting | bricks | rotation ms/frame | frames to converge | converge ms | working set MiB (%% of "
+               "data) | zoom-in ms/frame | frames to converge | converge ms | working set MiB (%% of data) |\n");
   print_rule(out, 10);
   for (const Row& r : rows) {
     if (r.kind != RowKind::kGrid && r.kind != RowKind::kServed) continue;
@@ -129,12 +151,15 @@ void print_tables(std::FILE* out, const RunInfo& info, const std::vector<Row>& r
   if (!any_lossy) {
     std::fprintf(out, "%s\n", info.lossy_note.c_str());
   } else {
-    std::fprintf(out, "| setting | stored MiB | ratio | decode MB/s (level 0) | max abs error | data PSNR dB | image PSNR dB |\n");
+    std::fprintf(
+        out,
+        "| setting | stored MiB | ratio | decode MB/s (level 0) | max abs error | data PSNR dB | image PSNR dB |\n");
     print_rule(out, 7);
     for (const Row& r : rows) {
       if (r.kind == RowKind::kGrid && r.name == info.base)
-        std::fprintf(out, "| %s (lossless) | %.2f | %.2f | %.0f | 0 | inf | inf |\n", r.name.c_str(), double(r.file_bytes) / kMiB,
-                     r.file_bytes ? double(r.input_bytes) / double(r.file_bytes) : 0, r.decode_mb_s);
+        std::fprintf(out, "| %s (lossless) | %.2f | %.2f | %.0f | 0 | inf | inf |\n", r.name.c_str(),
+                     double(r.file_bytes) / kMiB, r.file_bytes ? double(r.input_bytes) / double(r.file_bytes) : 0,
+                     r.decode_mb_s);
       if (r.kind != RowKind::kLossy) continue;
       std::fprintf(out, "| %s | %.2f | %.2f | %.0f | %s | %s | %s |\n", r.name.c_str(), double(r.file_bytes) / kMiB,
                    r.file_bytes ? double(r.input_bytes) / double(r.file_bytes) : 0, r.decode_mb_s,
@@ -142,8 +167,9 @@ void print_tables(std::FILE* out, const RunInfo& info, const std::vector<Row>& r
                    db(r.image_psnr_db).c_str());
     }
   }
-  std::fprintf(out, "\n### Speed against image error: level-of-detail bias and sampling rate (first rotation view of `%s`)\n\n",
-               info.base.c_str());
+  std::fprintf(
+      out, "\n### Speed against image error: level-of-detail bias and sampling rate (first rotation view of `%s`)\n\n",
+      info.base.c_str());
   std::fprintf(out, "| trade | value | ms/frame | frames to converge | working set MiB | image PSNR dB |\n");
   print_rule(out, 6);
   for (const Row& r : rows) {
@@ -163,11 +189,12 @@ std::string recommendation_text(const RunInfo& info, const std::vector<Row>& row
   const Recommendation r = recommend(c, info.size_budget, info.time_budget);
   std::ostringstream s;
   s << "Among the lossless settings (stored bricks, rotation steady time):\n";
-  s << "- fastest render within the size budget (" << info.size_budget_text << " = " << fmt("%.2f", info.size_budget / kMiB)
-    << " MiB): ";
+  s << "- fastest render within the size budget (" << info.size_budget_text << " = "
+    << fmt("%.2f", info.size_budget / kMiB) << " MiB): ";
   if (r.fastest_within_size) {
     const Candidate& x = c[*r.fastest_within_size];
-    s << "**" << x.name << "**, " << fmt("%.1f", x.render_ms) << " ms/frame, " << fmt("%.2f", x.file_bytes / kMiB) << " MiB\n";
+    s << "**" << x.name << "**, " << fmt("%.1f", x.render_ms) << " ms/frame, " << fmt("%.2f", x.file_bytes / kMiB)
+      << " MiB\n";
   } else {
     s << "none fits\n";
   }
@@ -175,7 +202,8 @@ std::string recommendation_text(const RunInfo& info, const std::vector<Row>& row
     << " ms/frame): ";
   if (r.smallest_within_time) {
     const Candidate& x = c[*r.smallest_within_time];
-    s << "**" << x.name << "**, " << fmt("%.2f", x.file_bytes / kMiB) << " MiB, " << fmt("%.1f", x.render_ms) << " ms/frame\n";
+    s << "**" << x.name << "**, " << fmt("%.2f", x.file_bytes / kMiB) << " MiB, " << fmt("%.1f", x.render_ms)
+      << " ms/frame\n";
   } else {
     s << "none is fast enough\n";
   }
@@ -193,11 +221,15 @@ std::string recommendation_text(const RunInfo& info, const std::vector<Row>& row
 std::string csv_text(const std::vector<Row>& rows) {
   std::ostringstream s;
   s << "kind,name,brick,served,ghost,codec,layout,parameter,file_bytes,input_bytes,ratio,ghost_measured,ghost_formula,"
-       "build_s,build_mb_s,peak_rss_bytes,level_bytes,rot_steady_ms,rot_frames_per_view,rot_converge_ms,rot_working_set_bytes,"
+       "build_s,build_mb_s,peak_rss_bytes,level_bytes,rot_steady_ms,rot_frames_per_view,rot_converge_ms,rot_working_"
+       "set_bytes,"
        "rot_dataset_bytes,rot_converged,rot_read_bricks,rot_stored_bytes,rot_io_cold_ms,rot_io_warm_ms,rot_decode_ms,"
        "zoom_steady_ms,zoom_frames_per_view,zoom_converge_ms,zoom_working_set_bytes,zoom_converged,zoom_read_bricks,"
-       "zoom_stored_bytes,zoom_io_cold_ms,zoom_io_warm_ms,zoom_decode_ms,decode_mb_s,data_max_abs,data_psnr_db,image_psnr_db\n";
-  auto opt = [](std::optional<double> v) { return v ? (std::isinf(*v) ? std::string("inf") : fmt("%.6g", *v)) : std::string(); };
+       "zoom_stored_bytes,zoom_io_cold_ms,zoom_io_warm_ms,zoom_decode_ms,decode_mb_s,data_max_abs,data_psnr_db,image_"
+       "psnr_db\n";
+  auto opt = [](std::optional<double> v) {
+    return v ? (std::isinf(*v) ? std::string("inf") : fmt("%.6g", *v)) : std::string();
+  };
   for (const Row& r : rows) {
     std::string levels;
     for (std::size_t k = 0; k < r.level_bytes.size(); ++k) levels += (k ? ";" : "") + std::to_string(r.level_bytes[k]);
@@ -206,8 +238,9 @@ std::string csv_text(const std::vector<Row>& rows) {
       << (r.file_bytes ? fmt("%.4f", double(r.input_bytes) / double(r.file_bytes)) : "") << ","
       << fmt("%.5f", r.ghost_measured) << "," << fmt("%.5f", r.ghost_formula) << ",";
     if (r.build)
-      s << fmt("%.4f", r.build->seconds) << "," << fmt("%.2f", r.build->seconds > 0 ? double(r.build->input_bytes) / r.build->seconds / 1e6 : 0)
-        << "," << r.build->peak_rss_bytes;
+      s << fmt("%.4f", r.build->seconds) << ","
+        << fmt("%.2f", r.build->seconds > 0 ? double(r.build->input_bytes) / r.build->seconds / 1e6 : 0) << ","
+        << r.build->peak_rss_bytes;
     else
       s << ",,";
     s << "," << levels;
@@ -242,22 +275,39 @@ nlohmann::json results_json(const RunInfo& info, const std::vector<Row>& rows) {
   j["command"] = info.command;
   j["machine"] = info.machine;
   j["started"] = info.started;
-  j["render"] = {{"width", info.width}, {"height", info.height}, {"tf", info.tf}, {"rotation_views", info.rotation_views},
-                 {"zoom_views", info.zoom_views}, {"steady_frames", info.steady_frames}};
+  j["render"] = {{"width", info.width},
+                 {"height", info.height},
+                 {"tf", info.tf},
+                 {"rotation_views", info.rotation_views},
+                 {"zoom_views", info.zoom_views},
+                 {"steady_frames", info.steady_frames}};
   j["page_cache_dropped"] = info.cold_possible;
   j["base"] = info.base;
   if (!info.lossy_note.empty()) j["lossy_note"] = info.lossy_note;
   nlohmann::json jr = nlohmann::json::array();
   for (const Row& r : rows) {
-    nlohmann::json x{{"kind", row_kind_name(r.kind)}, {"name", r.name}, {"brick", r.brick}, {"served", r.served},
-                     {"ghost", r.ghost}, {"codec", r.codec}, {"layout", r.layout}, {"parameter", r.parameter},
-                     {"file_bytes", r.file_bytes}, {"input_bytes", r.input_bytes}, {"ghost_overhead_measured", r.ghost_measured},
-                     {"ghost_overhead_formula", r.ghost_formula}, {"level_bytes", r.level_bytes},
-                     {"decode_mb_s", r.decode_mb_s}, {"data_max_abs", jopt(r.data_max_abs)},
-                     {"data_psnr_db", jopt(r.data_psnr_db)}, {"image_psnr_db", jopt(r.image_psnr_db)}};
+    nlohmann::json x{{"kind", row_kind_name(r.kind)},
+                     {"name", r.name},
+                     {"brick", r.brick},
+                     {"served", r.served},
+                     {"ghost", r.ghost},
+                     {"codec", r.codec},
+                     {"layout", r.layout},
+                     {"parameter", r.parameter},
+                     {"file_bytes", r.file_bytes},
+                     {"input_bytes", r.input_bytes},
+                     {"ghost_overhead_measured", r.ghost_measured},
+                     {"ghost_overhead_formula", r.ghost_formula},
+                     {"level_bytes", r.level_bytes},
+                     {"decode_mb_s", r.decode_mb_s},
+                     {"data_max_abs", jopt(r.data_max_abs)},
+                     {"data_psnr_db", jopt(r.data_psnr_db)},
+                     {"image_psnr_db", jopt(r.image_psnr_db)}};
     if (r.build)
-      x["build"] = {{"seconds", r.build->seconds}, {"input_bytes", r.build->input_bytes},
-                    {"peak_rss_bytes", r.build->peak_rss_bytes}, {"bricks", r.build->bricks},
+      x["build"] = {{"seconds", r.build->seconds},
+                    {"input_bytes", r.build->input_bytes},
+                    {"peak_rss_bytes", r.build->peak_rss_bytes},
+                    {"bricks", r.build->bricks},
                     {"constant_bricks", r.build->constant_bricks}};
     if (r.rotation) x["rotation"] = sequence_json(*r.rotation);
     if (r.zoom) x["zoom"] = sequence_json(*r.zoom);
@@ -268,9 +318,12 @@ nlohmann::json results_json(const RunInfo& info, const std::vector<Row>& rows) {
   const std::vector<Candidate> c = candidates(rows, &index);
   const Recommendation rec = recommend(c, info.size_budget, info.time_budget);
   j["recommendation"] = {
-      {"size_budget_bytes", info.size_budget}, {"time_budget_ms", info.time_budget},
-      {"fastest_within_size", rec.fastest_within_size ? nlohmann::json(c[*rec.fastest_within_size].name) : nlohmann::json(nullptr)},
-      {"smallest_within_time", rec.smallest_within_time ? nlohmann::json(c[*rec.smallest_within_time].name) : nlohmann::json(nullptr)},
+      {"size_budget_bytes", info.size_budget},
+      {"time_budget_ms", info.time_budget},
+      {"fastest_within_size",
+       rec.fastest_within_size ? nlohmann::json(c[*rec.fastest_within_size].name) : nlohmann::json(nullptr)},
+      {"smallest_within_time",
+       rec.smallest_within_time ? nlohmann::json(c[*rec.smallest_within_time].name) : nlohmann::json(nullptr)},
       {"text", recommendation_text(info, rows)}};
   return j;
 }
@@ -290,7 +343,8 @@ brickfmt::Result<std::vector<std::string>> write_plots(const std::string& dir, c
       if (name.find("-time-vs-") == std::string::npos) {
         std::vector<std::size_t> order(s.points.size());
         for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.points[a] < s.points[b]; });
+        std::stable_sort(order.begin(), order.end(),
+                         [&](std::size_t a, std::size_t b) { return s.points[a] < s.points[b]; });
         std::vector<std::pair<double, double>> in_order;
         std::vector<std::string> labels;
         for (std::size_t i : order) {
@@ -310,13 +364,28 @@ brickfmt::Result<std::vector<std::string>> write_plots(const std::string& dir, c
   // Brick-size curves: grid rows that differ from the base only in brick size, one series per (ghost, codec, layout).
   std::map<std::string, std::vector<const Row*>> by_rest;
   for (const Row& r : rows)
-    if (r.kind == RowKind::kGrid)
-      by_rest["g" + std::to_string(r.ghost) + " " + r.codec + " " + r.layout].push_back(&r);
-  LineChart size{"Stored size against brick size: " + info.input, "inner brick size (voxels per axis, log2)", "stored size (MiB)", true, true, {}};
-  LineChart render{"Render time against brick size (" + std::to_string(info.width) + "x" + std::to_string(info.height) + ")",
-                   "inner brick size (voxels per axis, log2)", "steady render time (ms per frame)", true, true, {}};
-  LineChart build{"Build time against brick size", "inner brick size (voxels per axis, log2)", "conversion time (s)", true, true, {}};
-  LineChart read{"Read time of the rotation's bricks", "inner brick size (voxels per axis, log2)", "time (ms)", true, true, {}};
+    if (r.kind == RowKind::kGrid) by_rest["g" + std::to_string(r.ghost) + " " + r.codec + " " + r.layout].push_back(&r);
+  LineChart size{"Stored size against brick size: " + info.input,
+                 "inner brick size (voxels per axis, log2)",
+                 "stored size (MiB)",
+                 true,
+                 true,
+                 {}};
+  LineChart render{
+      "Render time against brick size (" + std::to_string(info.width) + "x" + std::to_string(info.height) + ")",
+      "inner brick size (voxels per axis, log2)",
+      "steady render time (ms per frame)",
+      true,
+      true,
+      {}};
+  LineChart build{"Build time against brick size",
+                  "inner brick size (voxels per axis, log2)",
+                  "conversion time (s)",
+                  true,
+                  true,
+                  {}};
+  LineChart read{
+      "Read time of the rotation's bricks", "inner brick size (voxels per axis, log2)", "time (ms)", true, true, {}};
   for (const auto& [rest, list] : by_rest) {
     if (list.size() < 2) continue;
     Series s{rest, {}, {}}, t{rest + " rotation", {}, {}}, z{rest + " zoom-in", {}, {}}, b{rest, {}, {}};
@@ -342,15 +411,20 @@ brickfmt::Result<std::vector<std::string>> write_plots(const std::string& dir, c
   }
   Series served{"served by the rebricker", {}, {}};
   for (const Row& r : rows)
-    if (r.kind == RowKind::kServed && r.rotation) served.points.push_back({double(r.served), r.rotation->render.steady_ms});
+    if (r.kind == RowKind::kServed && r.rotation)
+      served.points.push_back({double(r.served), r.rotation->render.steady_ms});
   if (!served.points.empty()) render.series.push_back(served);
   BRICKFMT_RETURN_IF_ERROR(emit("size-vs-brick.png", size));
   BRICKFMT_RETURN_IF_ERROR(emit("render-vs-brick.png", render));
   BRICKFMT_RETURN_IF_ERROR(emit("build-vs-brick.png", build));
   BRICKFMT_RETURN_IF_ERROR(emit("read-vs-brick.png", read));
   // Ghost overhead: measured against the formula, per ghost width over brick size.
-  LineChart ghost{"Ghost overhead (Fig. 3.6): measured and ((b+2g)/b)^3", "inner brick size (voxels per axis, log2)",
-                  "stored voxels per inner voxel (ratio)", true, false, {}};
+  LineChart ghost{"Ghost overhead (Fig. 3.6): measured and ((b+2g)/b)^3",
+                  "inner brick size (voxels per axis, log2)",
+                  "stored voxels per inner voxel (ratio)",
+                  true,
+                  false,
+                  {}};
   std::map<std::uint32_t, std::pair<Series, Series>> by_ghost;
   for (const Row& r : rows)
     if (r.kind == RowKind::kGrid) {
@@ -361,7 +435,10 @@ brickfmt::Result<std::vector<std::string>> write_plots(const std::string& dir, c
       f.points.push_back({double(r.brick), r.ghost_formula});
     }
   for (auto& [g, mf] : by_ghost) {
-    auto sort = [](Series& s) { std::sort(s.points.begin(), s.points.end()); s.points.erase(std::unique(s.points.begin(), s.points.end()), s.points.end()); };
+    auto sort = [](Series& s) {
+      std::sort(s.points.begin(), s.points.end());
+      s.points.erase(std::unique(s.points.begin(), s.points.end()), s.points.end());
+    };
     sort(mf.first);
     sort(mf.second);
     ghost.series.push_back(mf.first);
@@ -369,7 +446,8 @@ brickfmt::Result<std::vector<std::string>> write_plots(const std::string& dir, c
   }
   BRICKFMT_RETURN_IF_ERROR(emit("ghost-overhead.png", ghost));
   // Lossy: size against data PSNR and image PSNR.
-  LineChart lossy{"Lossy coding: size against error", "stored size (MiB)", "PSNR against lossless (dB)", false, false, {}};
+  LineChart lossy{
+      "Lossy coding: size against error", "stored size (MiB)", "PSNR against lossless (dB)", false, false, {}};
   Series ld{"data PSNR", {}, {}}, li{"image PSNR", {}, {}};
   for (const Row& r : rows)
     if (r.kind == RowKind::kLossy) {
@@ -377,13 +455,19 @@ brickfmt::Result<std::vector<std::string>> write_plots(const std::string& dir, c
         ld.points.push_back({double(r.file_bytes) / kMiB, *r.data_psnr_db});
         ld.labels.push_back(r.name);
       }
-      if (r.image_psnr_db && std::isfinite(*r.image_psnr_db)) li.points.push_back({double(r.file_bytes) / kMiB, *r.image_psnr_db});
+      if (r.image_psnr_db && std::isfinite(*r.image_psnr_db))
+        li.points.push_back({double(r.file_bytes) / kMiB, *r.image_psnr_db});
     }
   if (!ld.points.empty()) lossy.series = {ld, li};
   BRICKFMT_RETURN_IF_ERROR(emit("lossy-size-vs-psnr.png", lossy));
   for (RowKind k : {RowKind::kLodBias, RowKind::kRate}) {
-    LineChart c{std::string(k == RowKind::kLodBias ? "Level-of-detail bias" : "Sampling rate") + ": render time against image error",
-                "steady render time (ms per frame)", "image PSNR against the reference (dB)", false, false, {}};
+    LineChart c{std::string(k == RowKind::kLodBias ? "Level-of-detail bias" : "Sampling rate") +
+                    ": render time against image error",
+                "steady render time (ms per frame)",
+                "image PSNR against the reference (dB)",
+                false,
+                false,
+                {}};
     Series s{k == RowKind::kLodBias ? "lod-bias" : "samples per voxel", {}, {}};
     for (const Row& r : rows)
       if (r.kind == k && r.rotation && r.image_psnr_db && std::isfinite(*r.image_psnr_db)) {

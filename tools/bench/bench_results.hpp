@@ -26,12 +26,12 @@ struct SequenceRow {
 
 struct Row {
   RowKind kind = RowKind::kGrid;
-  std::string name;         // "b64 g1 lz4 hilbert", "b256→16 g1", "zfp:accuracy=0.01", "lod-bias 1"
-  std::uint32_t brick = 0;  // stored inner size (x)
-  std::uint32_t served = 0; // served inner size (0: stored bricks)
+  std::string name;          // "b64 g1 lz4 hilbert", "b256→16 g1", "zfp:accuracy=0.01", "lod-bias 1"
+  std::uint32_t brick = 0;   // stored inner size (x)
+  std::uint32_t served = 0;  // served inner size (0: stored bricks)
   std::uint32_t ghost = 0;
   std::string codec, layout;
-  double parameter = 0;     // lod-bias or rate
+  double parameter = 0;  // lod-bias or rate
   std::optional<BuildResult> build;
   std::uint64_t file_bytes = 0, input_bytes = 0;
   double ghost_measured = 0, ghost_formula = 0;

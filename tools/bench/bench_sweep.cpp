@@ -37,13 +37,15 @@ brickfmt::Result<SweepLists> parse_sweep(const std::string& bricks, const std::s
   for (const std::string& b : split_list(bricks)) {
     char* end = nullptr;
     const unsigned long v = std::strtoul(b.c_str(), &end, 10);
-    if (*end != '\0' || v < 1 || v > 4096) return brickfmt::invalid_argument("--brick: '" + b + "' is not a size 1..4096");
+    if (*end != '\0' || v < 1 || v > 4096)
+      return brickfmt::invalid_argument("--brick: '" + b + "' is not a size 1..4096");
     l.bricks.push_back(static_cast<std::uint32_t>(v));
   }
   for (const std::string& c : split_list(codecs)) {
     auto spec = brickfmt::parse_codec_spec(c);
     if (!spec) return brickfmt::invalid_argument("--codec: " + spec.status().message());
-    if (brickfmt::codec_is_lossy(spec->id)) return brickfmt::invalid_argument("--codec: '" + c + "' is lossy: give it to --lossy");
+    if (brickfmt::codec_is_lossy(spec->id))
+      return brickfmt::invalid_argument("--codec: '" + c + "' is lossy: give it to --lossy");
     l.codecs.push_back(*spec);
   }
   for (const std::string& g : split_list(ghosts)) {
@@ -54,7 +56,8 @@ brickfmt::Result<SweepLists> parse_sweep(const std::string& bricks, const std::s
   }
   for (const std::string& name : split_list(layouts)) {
     auto layout = brickfmt::parse_layout(name);
-    if (!layout) return brickfmt::invalid_argument("--layout: '" + name + "' is not scanline, morton, hilbert or random");
+    if (!layout)
+      return brickfmt::invalid_argument("--layout: '" + name + "' is not scanline, morton, hilbert or random");
     l.layouts.push_back(*layout);
   }
   if (l.bricks.empty() || l.codecs.empty() || l.ghosts.empty() || l.layouts.empty())
@@ -65,7 +68,8 @@ brickfmt::Result<SweepLists> parse_sweep(const std::string& bricks, const std::s
 }
 
 std::string setting_name(const brickfmt::BuildOptions& o) {
-  std::string n = "b" + std::to_string(o.brick_inner[0]) + " g" + std::to_string(o.ghost) + " " + brickfmt::to_string(o.codec);
+  std::string n =
+      "b" + std::to_string(o.brick_inner[0]) + " g" + std::to_string(o.ghost) + " " + brickfmt::to_string(o.codec);
   if (o.quantize_bits) n += " q" + std::to_string(o.quantize_bits);
   return n + " " + brickfmt::layout_name(o.layout);
 }
@@ -127,8 +131,8 @@ brickfmt::Result<std::vector<Setting>> lossy_settings(const std::string& list, c
       s.options.quantize_bits = 0;
       char acc[32];
       std::snprintf(acc, sizeof acc, "%.3g", s.options.codec.accuracy);
-      s.name = "b" + std::to_string(s.options.brick_inner[0]) + " g" + std::to_string(s.options.ghost) + " zfp:accuracy=" + acc +
-               " (" + item.substr(4) + " of range) " + brickfmt::layout_name(s.options.layout);
+      s.name = "b" + std::to_string(s.options.brick_inner[0]) + " g" + std::to_string(s.options.ghost) +
+               " zfp:accuracy=" + acc + " (" + item.substr(4) + " of range) " + brickfmt::layout_name(s.options.layout);
     } else if (item == "quantize:8" || item == "quantize:16") {
       s.options.quantize_bits = item == "quantize:8" ? 8 : 16;
       s.name = setting_name(s.options);

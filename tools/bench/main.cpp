@@ -98,42 +98,45 @@ brickfmt::Status fill_storage(const std::string& path, Row* row) {
 
 int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 1 << 20);
-  CLI::App app{"brick-bench: measure brick size, codec, ghost width, layout, lossy coding, level-of-detail bias and "
-               "sampling rate on one volume (storage, build, read, render) and recommend a setting."};
-  app.footer(std::string(
-                 "\nExamples:\n"
-                 "  brick-bench ct.nrrd                                   # the default sweep, tables on the terminal\n"
-                 "  brick-bench synth:ct:512x512x512:i16 --quick --plots plots/ --csv ct.csv\n"
-                 "  brick-bench brain.nii.gz --brick 32,64,128 --codec lz4,zstd:3 --ghost 1 --json > brain.json\n"
-                 "  brick-bench sim.h5 --lossy zfp:1e-4,zfp:1e-2,quantize:8 --size-budget 200MiB --time-budget 50ms\n\n"
-                 "What is swept: the base setting (brick 64, lz4, ghost 1 where listed, else each list's first; the first\n"
-                 "layout), then each value of each list with the others at the base; --full-grid: every combination.\n"
-                 "Storage: file bytes, ratio = level-0 input bytes / file bytes, ghost overhead measured = stored voxels with\n"
-                 "ghosts / inner voxels over every brick of every level, beside the formula ((b+2g)/b)^3 for an interior\n"
-                 "cubic brick (edge bricks make the measured value larger), stored bytes per level.\n"
-                 "Build: each build runs in a forked child (build_file from the importer, or from a .brick input's level 0);\n"
-                 "its wall time, input MB/s and peak RSS (wait4's ru_maxrss: the child's own) are reported.\n"
-                 "Render: the viewer's RenderSession (ray-guided, pool 1GiB, frame-aware) renders a rotation (--views\n"
-                 "azimuths, elevation 20) and a zoom-in (--zoom-views, zoom 0.5 to 4) to convergence; ms/frame is the median\n"
-                 "over views of the median of --steady-frames re-renders with the view's bricks resident (Table 3.1).\n"
-                 "Served: the largest brick size's file rendered with each smaller size served by the rebricker (Fig. 3.4).\n"
-                 "Read: the bricks each path paged, read in that order on one thread: Reader::read_stored_bytes after the\n"
-                 "file's page cache was dropped (fdatasync + posix_fadvise DONTNEED, verified with mincore; 'cold' is left\n"
-                 "empty where it could not be dropped), again warm, and Reader::read_brick warm; decode = that - warm I/O.\n"
-                 "Lossy (float data only; integer data is reported and skipped): zfp:R = zfp accuracy R x the data range,\n"
-                 "quantize:8|16; size, level-0 decode MB/s, max abs error and PSNR (peak = data range) of level 0 against\n"
-                 "the lossless base, PSNR of the first rotation image against the lossless render.\n"
-                 "Trades: --lod-bias and --rate on the base file, first rotation view: ms/frame against the image PSNR\n"
-                 "to lod-bias 0 (rate 1) and to the highest rate.\n"
-                 "Recommendation: among lossless settings that converged, the fastest rotation within --size-budget and\n"
-                 "the smallest file within --time-budget (a size/ms, or Nx = N times the smallest/fastest measured).\n"
-                 "--quick: 640x360, brick 32,64,128, codec lz4,zstd:1, ghost 1, 3 + 3 views, 2 steady frames,\n"
-                 "lossy zfp:1e-3,quantize:8, lod-bias 0,1, rate 1,2 (each unless given).\n\n") +
-             kExitCodeHelp);
+  CLI::App app{
+      "brick-bench: measure brick size, codec, ghost width, layout, lossy coding, level-of-detail bias and "
+      "sampling rate on one volume (storage, build, read, render) and recommend a setting."};
+  app.footer(
+      std::string(
+          "\nExamples:\n"
+          "  brick-bench ct.nrrd                                   # the default sweep, tables on the terminal\n"
+          "  brick-bench synth:ct:512x512x512:i16 --quick --plots plots/ --csv ct.csv\n"
+          "  brick-bench brain.nii.gz --brick 32,64,128 --codec lz4,zstd:3 --ghost 1 --json > brain.json\n"
+          "  brick-bench sim.h5 --lossy zfp:1e-4,zfp:1e-2,quantize:8 --size-budget 200MiB --time-budget 50ms\n\n"
+          "What is swept: the base setting (brick 64, lz4, ghost 1 where listed, else each list's first; the first\n"
+          "layout), then each value of each list with the others at the base; --full-grid: every combination.\n"
+          "Storage: file bytes, ratio = level-0 input bytes / file bytes, ghost overhead measured = stored voxels "
+          "with\n"
+          "ghosts / inner voxels over every brick of every level, beside the formula ((b+2g)/b)^3 for an interior\n"
+          "cubic brick (edge bricks make the measured value larger), stored bytes per level.\n"
+          "Build: each build runs in a forked child (build_file from the importer, or from a .brick input's level 0);\n"
+          "its wall time, input MB/s and peak RSS (wait4's ru_maxrss: the child's own) are reported.\n"
+          "Render: the viewer's RenderSession (ray-guided, pool 1GiB, frame-aware) renders a rotation (--views\n"
+          "azimuths, elevation 20) and a zoom-in (--zoom-views, zoom 0.5 to 4) to convergence; ms/frame is the median\n"
+          "over views of the median of --steady-frames re-renders with the view's bricks resident (Table 3.1).\n"
+          "Served: the largest brick size's file rendered with each smaller size served by the rebricker (Fig. 3.4).\n"
+          "Read: the bricks each path paged, read in that order on one thread: Reader::read_stored_bytes after the\n"
+          "file's page cache was dropped (fdatasync + posix_fadvise DONTNEED, verified with mincore; 'cold' is left\n"
+          "empty where it could not be dropped), again warm, and Reader::read_brick warm; decode = that - warm I/O.\n"
+          "Lossy (float data only; integer data is reported and skipped): zfp:R = zfp accuracy R x the data range,\n"
+          "quantize:8|16; size, level-0 decode MB/s, max abs error and PSNR (peak = data range) of level 0 against\n"
+          "the lossless base, PSNR of the first rotation image against the lossless render.\n"
+          "Trades: --lod-bias and --rate on the base file, first rotation view: ms/frame against the image PSNR\n"
+          "to lod-bias 0 (rate 1) and to the highest rate.\n"
+          "Recommendation: among lossless settings that converged, the fastest rotation within --size-budget and\n"
+          "the smallest file within --time-budget (a size/ms, or Nx = N times the smallest/fastest measured).\n"
+          "--quick: 640x360, brick 32,64,128, codec lz4,zstd:1, ghost 1, 3 + 3 views, 2 steady frames,\n"
+          "lossy zfp:1e-3,quantize:8, lod-bias 0,1, rate 1,2 (each unless given).\n\n") +
+      kExitCodeHelp);
   std::string input, bricks = "16,32,64,128,256", codecs = "none,lz4,zstd:1,zstd:9,bzip2:9", ghosts = "0,1,2",
                      layouts = "hilbert", lossy = "zfp:1e-4,zfp:1e-3,zfp:1e-2,quantize:16,quantize:8",
-                     lod_bias = "0,0.5,1,2", rates = "0.5,1,2", size = "1920x1080", tf = "grey", pool = "1GiB",
-                     work, csv, plots, size_budget = "1.25x", time_budget = "1.25x", memory;
+                     lod_bias = "0,0.5,1,2", rates = "0.5,1,2", size = "1920x1080", tf = "grey", pool = "1GiB", work,
+                     csv, plots, size_budget = "1.25x", time_budget = "1.25x", memory;
   std::string dims, type, spacing, series, variable, dataset;
   unsigned views = 8, zoom_views = 5, steady = 3, threads = 0;
   bool quick = false, full_grid = false, json = false, quiet = false, keep = false;
@@ -143,7 +146,8 @@ int main(int argc, char** argv) {
   auto* o_ghost = app.add_option("--ghost", ghosts, "ghost widths 0..4 (default 0,1,2)");
   app.add_option("--layout", layouts, "brick orders on disk: scanline, morton, hilbert, random (default hilbert)");
   app.add_flag("--full-grid", full_grid, "every combination instead of one list at a time");
-  auto* o_lossy = app.add_option("--lossy", lossy, "lossy settings for float data: zfp:R (R x range), quantize:8|16; 'none' to skip");
+  auto* o_lossy = app.add_option("--lossy", lossy,
+                                 "lossy settings for float data: zfp:R (R x range), quantize:8|16; 'none' to skip");
   auto* o_bias = app.add_option("--lod-bias", lod_bias, "level-of-detail biases (default 0,0.5,1,2)");
   auto* o_rate = app.add_option("--rate", rates, "sampling rates, samples per voxel (default 0.5,1,2)");
   auto* o_size = app.add_option("--size", size, "render size WxH (default 1920x1080)");
@@ -159,7 +163,8 @@ int main(int argc, char** argv) {
   app.add_option("--csv", csv, "write one row per setting to this CSV file");
   app.add_option("--plots", plots, "write one PNG line chart per trade into this directory");
   app.add_flag("--json", json, "print the results as JSON instead of tables");
-  app.add_option("--size-budget", size_budget, "file size budget for the recommendation: SIZE or Nx the smallest (1.25x)");
+  app.add_option("--size-budget", size_budget,
+                 "file size budget for the recommendation: SIZE or Nx the smallest (1.25x)");
   app.add_option("--time-budget", time_budget, "render time budget: MS or Nx the fastest (1.25x)");
   app.add_option("--threads", threads, "worker threads (default: all cores)");
   app.add_option("--dims", dims, "raw input: X,Y,Z");
@@ -198,13 +203,14 @@ int main(int argc, char** argv) {
   {
     unsigned w = 0, h = 0;
     char x = 0;
-    if (std::sscanf(size.c_str(), "%u%c%u", &w, &x, &h) != 3 || (x != 'x' && x != 'X') || w == 0 || h == 0 || w > 16384 ||
-        h > 16384)
+    if (std::sscanf(size.c_str(), "%u%c%u", &w, &x, &h) != 3 || (x != 'x' && x != 'X') || w == 0 || h == 0 ||
+        w > 16384 || h > 16384)
       return usage("--size must be WxH (1..16384), got '" + size + "'");
     rc.width = w;
     rc.height = h;
   }
-  if (views == 0 || zoom_views == 0 || steady == 0) return usage("--views, --zoom-views and --steady-frames must be at least 1");
+  if (views == 0 || zoom_views == 0 || steady == 0)
+    return usage("--views, --zoom-views and --steady-frames must be at least 1");
   rc.tf = tf;
   rc.steady_frames = steady;
   auto pool_bytes = parse_size(pool);
@@ -279,8 +285,8 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) info.command += (i ? " " : "") + std::string(i ? argv[i] : "brick-bench");
   info.machine = machine_text();
   info.started = utc_now();
-  info.volume = std::to_string(desc->dims[0]) + "x" + std::to_string(desc->dims[1]) + "x" + std::to_string(desc->dims[2]) +
-                " " + brickfmt::voxel_type_name(desc->type);
+  info.volume = std::to_string(desc->dims[0]) + "x" + std::to_string(desc->dims[1]) + "x" +
+                std::to_string(desc->dims[2]) + " " + brickfmt::voxel_type_name(desc->type);
   info.width = rc.width;
   info.height = rc.height;
   info.rotation_views = views;
@@ -299,9 +305,10 @@ int main(int argc, char** argv) {
   auto build_one = [&](const Setting& s, std::size_t i, std::size_t n) -> brickfmt::Status {
     const std::string path = (dir / ("setting-" + std::to_string(paths.size()) + ".brick")).string();
     to_delete.push_back(path);
-    BRICKFMT_ASSIGN_OR_RETURN(BuildResult b, build_in_child(in, s.options, path,
-                                                            "build " + std::to_string(i + 1) + "/" + std::to_string(n) + " " + s.name,
-                                                            progress));
+    BRICKFMT_ASSIGN_OR_RETURN(
+        BuildResult b,
+        build_in_child(in, s.options, path, "build " + std::to_string(i + 1) + "/" + std::to_string(n) + " " + s.name,
+                       progress));
     Row r;
     r.kind = s.lossy ? RowKind::kLossy : RowKind::kGrid;
     r.name = s.name;
@@ -343,7 +350,8 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < rows.size(); ++i) {
     Row& r = rows[i];
     if (r.kind != RowKind::kGrid) continue;
-    auto measure = [&](const std::vector<brickview::CameraSpec>& path, const char* what) -> brickfmt::Result<SequenceRow> {
+    auto measure = [&](const std::vector<brickview::CameraSpec>& path,
+                       const char* what) -> brickfmt::Result<SequenceRow> {
       line.update(double(i) / double(grid_rows), 0, "render " + r.name + ": " + what);
       BRICKFMT_ASSIGN_OR_RETURN(SequenceResult sr, render_sequence(brickview::VolumeOpenOptions{paths[i]}, path, rc));
       line.update(double(i) / double(grid_rows), 0, "read " + r.name + ": " + what);
@@ -370,14 +378,16 @@ int main(int argc, char** argv) {
     std::optional<std::size_t> source;
     for (std::size_t i = 0; i < rows.size(); ++i)
       if (rows[i].kind == RowKind::kGrid && rows[i].brick == largest && rows[i].ghost == base.options.ghost &&
-          rows[i].codec == brickfmt::to_string(base.options.codec) && rows[i].layout == brickfmt::layout_name(base.options.layout))
+          rows[i].codec == brickfmt::to_string(base.options.codec) &&
+          rows[i].layout == brickfmt::layout_name(base.options.layout))
         source = i;
     if (source)
       for (std::uint32_t b : lists->bricks) {
         if (b >= largest) continue;
         Row r;
         r.kind = RowKind::kServed;
-        r.name = "b" + std::to_string(largest) + " served as " + std::to_string(b) + " g" + std::to_string(base.options.ghost);
+        r.name = "b" + std::to_string(largest) + " served as " + std::to_string(b) + " g" +
+                 std::to_string(base.options.ghost);
         r.brick = largest;
         r.served = b;
         r.ghost = base.options.ghost;
@@ -444,10 +454,13 @@ int main(int argc, char** argv) {
       std::optional<brickview::Image> ref_image;
       for (double v : values) {
         RenderConfig c = rc;
-        if (kind == RowKind::kLodBias) c.settings.lod_bias = v;
-        else c.settings.rate = v;
+        if (kind == RowKind::kLodBias)
+          c.settings.lod_bias = v;
+        else
+          c.settings.rate = v;
         line.update(0.98, 0, std::string(row_kind_name(kind)) + " " + std::to_string(v));
-        BRICKFMT_ASSIGN_OR_RETURN(SequenceResult sr, render_sequence(brickview::VolumeOpenOptions{paths.front()}, {rotation.front()}, c));
+        BRICKFMT_ASSIGN_OR_RETURN(SequenceResult sr,
+                                  render_sequence(brickview::VolumeOpenOptions{paths.front()}, {rotation.front()}, c));
         if (v == reference) ref_image = sr.first_image;
         Row r;
         r.kind = kind;
@@ -460,7 +473,8 @@ int main(int argc, char** argv) {
       }
       for (Row& r : out) {
         if (ref_image) {
-          BRICKFMT_ASSIGN_OR_RETURN(brickview::ImageDifference d, brickview::compare_images(*ref_image, r.rotation->render.first_image));
+          BRICKFMT_ASSIGN_OR_RETURN(brickview::ImageDifference d,
+                                    brickview::compare_images(*ref_image, r.rotation->render.first_image));
           r.image_psnr_db = d.psnr_db;
         }
         r.rotation->render.bricks.clear();
@@ -470,7 +484,8 @@ int main(int argc, char** argv) {
     };
     const double bias_ref = std::find(biases.begin(), biases.end(), 0.0) != biases.end() ? 0.0 : biases.front();
     if (auto s = trade(RowKind::kLodBias, biases, bias_ref); !s) return bail(s);
-    if (auto s = trade(RowKind::kRate, rate_list, *std::max_element(rate_list.begin(), rate_list.end())); !s) return bail(s);
+    if (auto s = trade(RowKind::kRate, rate_list, *std::max_element(rate_list.begin(), rate_list.end())); !s)
+      return bail(s);
   }
   line.finish();
   cleanup();
@@ -485,7 +500,8 @@ int main(int argc, char** argv) {
   auto sb = parse_budget(size_budget, std::isfinite(smallest) ? smallest : 0, true);
   if (!sb) return usage("--size-budget must be a size like 200MiB or a factor like 1.5x, got '" + size_budget + "'");
   auto tb = parse_budget(time_budget, std::isfinite(fastest) ? fastest : 0, false);
-  if (!tb) return usage("--time-budget must be milliseconds like 40ms or a factor like 1.5x, got '" + time_budget + "'");
+  if (!tb)
+    return usage("--time-budget must be milliseconds like 40ms or a factor like 1.5x, got '" + time_budget + "'");
   info.size_budget = *sb;
   info.time_budget = *tb;
   info.size_budget_text = size_budget;

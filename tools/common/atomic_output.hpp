@@ -14,7 +14,10 @@ namespace brickcli {
 class AtomicOutput {
  public:
   static brickfmt::Result<AtomicOutput> create(const std::string& target);
-  AtomicOutput(AtomicOutput&& o) noexcept : target_(std::move(o.target_)), temp_(std::move(o.temp_)), f_(o.f_) { o.f_ = nullptr; o.temp_.clear(); }
+  AtomicOutput(AtomicOutput&& o) noexcept : target_(std::move(o.target_)), temp_(std::move(o.temp_)), f_(o.f_) {
+    o.f_ = nullptr;
+    o.temp_.clear();
+  }
   AtomicOutput& operator=(AtomicOutput&&) = delete;
   ~AtomicOutput();
   brickfmt::Status write(std::span<const std::byte> bytes);

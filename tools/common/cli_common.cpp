@@ -17,14 +17,22 @@ namespace brickcli {
 int exit_code_for(const brickfmt::Status& s) {
   using brickfmt::ErrorCode;
   switch (s.code()) {
-    case ErrorCode::kOk: return kExitOk;
-    case ErrorCode::kInvalidArgument: return kExitUsage;
-    case ErrorCode::kIo: return kExitIo;
-    case ErrorCode::kCorrupt: return kExitCorrupt;
-    case ErrorCode::kUnsupported: return kExitUnsupported;
-    case ErrorCode::kOutOfMemory: return kExitMemory;
-    case ErrorCode::kCancelled: return kExitCancelled;
-    case ErrorCode::kInternal: return kExitInternal;
+    case ErrorCode::kOk:
+      return kExitOk;
+    case ErrorCode::kInvalidArgument:
+      return kExitUsage;
+    case ErrorCode::kIo:
+      return kExitIo;
+    case ErrorCode::kCorrupt:
+      return kExitCorrupt;
+    case ErrorCode::kUnsupported:
+      return kExitUnsupported;
+    case ErrorCode::kOutOfMemory:
+      return kExitMemory;
+    case ErrorCode::kCancelled:
+      return kExitCancelled;
+    case ErrorCode::kInternal:
+      return kExitInternal;
   }
   return kExitInternal;
 }
@@ -134,8 +142,7 @@ void install_interrupt_handler() {
 bool interrupted() { return g_interrupted.load(); }
 
 ProgressLine::ProgressLine(bool enabled)
-    : enabled_(enabled && ::isatty(STDERR_FILENO) != 0),
-      start_(std::chrono::steady_clock::now()), last_(start_) {}
+    : enabled_(enabled && ::isatty(STDERR_FILENO) != 0), start_(std::chrono::steady_clock::now()), last_(start_) {}
 
 ProgressLine::~ProgressLine() { finish(); }
 

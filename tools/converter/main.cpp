@@ -53,29 +53,31 @@ int main(int argc, char** argv) {
       "brick-convert: convert a volume (raw, NRRD, MetaImage, NIfTI, netCDF, HDF5, DICOM, image stacks,\n"
       "synthetic) into a bricked, compressed multiresolution .brick file, in one pass over the input\n"
       "with bounded memory."};
-  app.footer(std::string("\nDefaults were chosen by measurement on CT-like 16-bit data (bench/): lz4 with auto byte-shuffle\n"
-                         "compresses at ~1.5 GB/s and decodes at ~6 GB/s per core (zstd:1: 2.3x smaller than raw vs 1.8x,\n"
-                         "at ~0.6 GB/s); 64^3 bricks with 1 ghost voxel keep ghost overhead at 10% and suit ray-guided\n"
-                         "rendering (dissertation sec. 3.4).\n\n"
-                         "Examples:\n"
-                         "  brick-convert ct.nrrd -o ct.brick\n"
-                         "  brick-convert scan.raw --dims 512,512,300 --type u16 --spacing 0.7,0.7,1.25 -o scan.brick\n"
-                         "  brick-convert synth:mandelbulb:1024x1024x1024:u16 -o bulb.brick --codec zstd:1 --memory 512MiB\n"
-                         "  brick-convert ocean.nc --variable temp --time 3 -o temp.brick\n"
-                         "  brick-convert synth:noise:256x256x256:f32 -o noise.brick --codec zfp:accuracy=1e-3   (lossy)\n"
-                         "  brick-convert sim.h5 -o sim.brick --quantize 16 --codec zstd:3                        (lossy)\n"
-                         "  brick-convert cells.h5 --dataset /t0/channel1 -o cells.brick\n"
-                         "  brick-convert 'slices/img_*.tif' -o stack.brick\n"
-                         "  brick-convert /path/to/series/ -o ct.brick --series 2\n\n") +
-             kExitCodeHelp);
+  app.footer(
+      std::string("\nDefaults were chosen by measurement on CT-like 16-bit data (bench/): lz4 with auto byte-shuffle\n"
+                  "compresses at ~1.5 GB/s and decodes at ~6 GB/s per core (zstd:1: 2.3x smaller than raw vs 1.8x,\n"
+                  "at ~0.6 GB/s); 64^3 bricks with 1 ghost voxel keep ghost overhead at 10% and suit ray-guided\n"
+                  "rendering (dissertation sec. 3.4).\n\n"
+                  "Examples:\n"
+                  "  brick-convert ct.nrrd -o ct.brick\n"
+                  "  brick-convert scan.raw --dims 512,512,300 --type u16 --spacing 0.7,0.7,1.25 -o scan.brick\n"
+                  "  brick-convert synth:mandelbulb:1024x1024x1024:u16 -o bulb.brick --codec zstd:1 --memory 512MiB\n"
+                  "  brick-convert ocean.nc --variable temp --time 3 -o temp.brick\n"
+                  "  brick-convert synth:noise:256x256x256:f32 -o noise.brick --codec zfp:accuracy=1e-3   (lossy)\n"
+                  "  brick-convert sim.h5 -o sim.brick --quantize 16 --codec zstd:3                        (lossy)\n"
+                  "  brick-convert cells.h5 --dataset /t0/channel1 -o cells.brick\n"
+                  "  brick-convert 'slices/img_*.tif' -o stack.brick\n"
+                  "  brick-convert /path/to/series/ -o ct.brick --series 2\n\n") +
+      kExitCodeHelp);
   app.add_option("input", a.inputs,
                  "input file, or synth:NAME:XxYxZ[:TYPE] (mandelbulb, sphere, ramp, noise, ct); for an image\n"
                  "stack: a directory, a quoted glob ('slices/*.png') or several image files; for DICOM: a\n"
                  "directory, a file, or several files")
       ->required();
   app.add_option("-o,--output", a.output, "output .brick file (written atomically)")->required();
-  app.add_option("--format", a.format,
-                 "input format: raw, nrrd, metaimage, nifti, netcdf, hdf5, dicom, imagestack, synthetic (default: detected)");
+  app.add_option(
+      "--format", a.format,
+      "input format: raw, nrrd, metaimage, nifti, netcdf, hdf5, dicom, imagestack, synthetic (default: detected)");
   auto* sci = app.add_option_group("netCDF and HDF5 input");
   sci->add_option("--variable", a.variable, "netCDF variable to convert (default: the only 3-D one)");
   sci->add_option("--dataset", a.dataset, "HDF5 dataset path, e.g. /group/volume (default: the only 3-D one)");
@@ -92,29 +94,36 @@ int main(int argc, char** argv) {
   raw->add_option("--type", a.type, "u8 i8 u16 i16 u32 i32 u64 i64 f32 f64 (or uint16, float32, ...)");
   raw->add_option("--components", a.components, "components per voxel, 1..4 (default 1)");
   raw->add_option("--endian", a.endian, "little|big (default little)");
-  raw->add_option("--offset", a.offset, "header bytes to skip (default 0)")->each([&](const std::string&) { a.offset_set = true; });
+  raw->add_option("--offset", a.offset, "header bytes to skip (default 0)")->each([&](const std::string&) {
+    a.offset_set = true;
+  });
   raw->add_option("--spacing", a.spacing, "X,Y,Z voxel spacing (default 1,1,1, or the header's)");
   app.add_option("--brick", a.brick, "inner brick size: N or X,Y,Z (default 64)");
   app.add_option("--ghost", a.ghost, "ghost voxels on each side, 0..4 (default 1)");
-  app.add_option("--codec", a.codec,
-                 "none | lz4 | lz4hc[:1-12] | zstd[:1-22] | bzip2[:1-9] (default lz4), or, lossy and for float32/float64\n"
-                 "only, zfp:accuracy=TOL: zfp's fixed-accuracy mode, every decoded voxel within TOL of the original\n"
-                 "(bricks with NaN/Inf, or that zfp cannot hold within TOL, are stored exactly with lz4)");
-  app.add_option("--quantize", a.quantize,
-                 "8 | 16: lossy, float32/float64 only: each brick as 8- or 16-bit codes with its own scale and offset\n"
-                 "(error at most scale/2, scale = brick range / 255 or 65535), then --codec (lossless, e.g. zstd); bricks\n"
-                 "with NaN/Inf are stored exactly. Lossy files record their error bound (brick-inspect shows it)");
-  app.add_option("--shuffle", a.shuffle, "byte shuffle before the codec: auto|on|off (default auto: per brick, when it helps)");
+  app.add_option(
+      "--codec", a.codec,
+      "none | lz4 | lz4hc[:1-12] | zstd[:1-22] | bzip2[:1-9] (default lz4), or, lossy and for float32/float64\n"
+      "only, zfp:accuracy=TOL: zfp's fixed-accuracy mode, every decoded voxel within TOL of the original\n"
+      "(bricks with NaN/Inf, or that zfp cannot hold within TOL, are stored exactly with lz4)");
+  app.add_option(
+      "--quantize", a.quantize,
+      "8 | 16: lossy, float32/float64 only: each brick as 8- or 16-bit codes with its own scale and offset\n"
+      "(error at most scale/2, scale = brick range / 255 or 65535), then --codec (lossless, e.g. zstd); bricks\n"
+      "with NaN/Inf are stored exactly. Lossy files record their error bound (brick-inspect shows it)");
+  app.add_option("--shuffle", a.shuffle,
+                 "byte shuffle before the codec: auto|on|off (default auto: per brick, when it helps)");
   app.add_option("--layout", a.layout, "brick order on disk: scanline|morton|hilbert|random (default hilbert)");
   app.add_option("--seed", a.seed, "seed for --layout random (default 0)");
   app.add_option("--filter", a.filter, "downsampling: mean|median|min|max|mode|nearest (default mean, exact)");
-  app.add_option("--sub-brick-stats", a.sub_brick_stats,
-                 "store min/max of smaller bricks for rebricked views: none, auto (32^3 with this file's ghost when the\n"
-                 "brick is larger; none for lossy files), or a list like 16,32 or 16:2,32 (size[:ghost], ghost defaults\n"
-                 "to --ghost)");
+  app.add_option(
+      "--sub-brick-stats", a.sub_brick_stats,
+      "store min/max of smaller bricks for rebricked views: none, auto (32^3 with this file's ghost when the\n"
+      "brick is larger; none for lossy files), or a list like 16,32 or 16:2,32 (size[:ghost], ghost defaults\n"
+      "to --ghost)");
   app.add_option("--memory", a.memory, "memory budget, e.g. 512MiB, 2GiB (default: min(2 GiB, RAM/4))");
   app.add_option("--threads", a.threads, "worker threads (default: all cores)");
-  app.add_flag("--keep-phi", a.keep_phi, "keep header text that may identify a patient (names, IDs, dates, descriptions, file name)");
+  app.add_flag("--keep-phi", a.keep_phi,
+               "keep header text that may identify a patient (names, IDs, dates, descriptions, file name)");
   app.add_flag("--fsync", a.fsync, "fsync the file before renaming it into place");
   app.add_flag("-q,--quiet", a.quiet, "no progress or summary");
   app.add_flag("--json", a.json, "print the result as one JSON object on stdout");
@@ -157,10 +166,14 @@ int main(int argc, char** argv) {
   auto codec = brickfmt::parse_codec_spec(a.codec);
   if (!codec) return fail(codec.status());
   opt.codec = *codec;
-  if (a.shuffle == "auto") opt.shuffle = brickfmt::ShuffleMode::kAuto;
-  else if (a.shuffle == "on") opt.shuffle = brickfmt::ShuffleMode::kOn;
-  else if (a.shuffle == "off") opt.shuffle = brickfmt::ShuffleMode::kOff;
-  else return usage_error("--shuffle must be auto, on or off");
+  if (a.shuffle == "auto")
+    opt.shuffle = brickfmt::ShuffleMode::kAuto;
+  else if (a.shuffle == "on")
+    opt.shuffle = brickfmt::ShuffleMode::kOn;
+  else if (a.shuffle == "off")
+    opt.shuffle = brickfmt::ShuffleMode::kOff;
+  else
+    return usage_error("--shuffle must be auto, on or off");
   auto layout = brickfmt::parse_layout(a.layout);
   if (!layout) return usage_error("--layout must be scanline, morton, hilbert or random");
   opt.layout = *layout;
@@ -200,7 +213,8 @@ int main(int argc, char** argv) {
       auto g = ghost.empty() ? std::optional<std::uint64_t>(opt.ghost) : parse_size(ghost);
       if (size.empty() || !n || *n == 0 || !g || size.find_first_not_of("0123456789") != std::string::npos ||
           ghost.find_first_not_of("0123456789") != std::string::npos) {
-        return usage_error("--sub-brick-stats wants none, auto or sizes like 16,32 or 16:2, got '" + a.sub_brick_stats + "'");
+        return usage_error("--sub-brick-stats wants none, auto or sizes like 16,32 or 16:2, got '" + a.sub_brick_stats +
+                           "'");
       }
       opt.sub_brick_stats.push_back({{*n, *n, *n}, static_cast<std::uint32_t>(*g)});
     }
@@ -216,14 +230,16 @@ int main(int argc, char** argv) {
   const brickfmt::VolumeDesc& desc = src.describe();
 
   // The settings, not the command line: paths can identify a patient.
-  opt.extra_metadata = {{"converter", std::string("brick-convert ") + brickfmt::library_version()},
-                        {"converter_settings", "brick=" + a.brick + " ghost=" + std::to_string(a.ghost) + " codec=" +
-                                                   brickfmt::to_string(opt.codec) + " shuffle=" + a.shuffle +
-                                                   " layout=" + a.layout + " filter=" + a.filter +
-                                                   (opt.quantize_bits ? " quantize=" + std::to_string(opt.quantize_bits) : "")}};
+  opt.extra_metadata = {
+      {"converter", std::string("brick-convert ") + brickfmt::library_version()},
+      {"converter_settings", "brick=" + a.brick + " ghost=" + std::to_string(a.ghost) +
+                                 " codec=" + brickfmt::to_string(opt.codec) + " shuffle=" + a.shuffle +
+                                 " layout=" + a.layout + " filter=" + a.filter +
+                                 (opt.quantize_bits ? " quantize=" + std::to_string(opt.quantize_bits) : "")}};
   if (!a.keep_phi && filtered.withheld() > 0) {
-    opt.extra_metadata.emplace_back("withheld_metadata", std::to_string(filtered.withheld()) +
-                                                             " source field(s) that may identify a patient (convert with --keep-phi to keep them)");
+    opt.extra_metadata.emplace_back(
+        "withheld_metadata", std::to_string(filtered.withheld()) +
+                                 " source field(s) that may identify a patient (convert with --keep-phi to keep them)");
   }
 
   install_interrupt_handler();
@@ -231,15 +247,16 @@ int main(int argc, char** argv) {
   opt.progress = [&](const brickfmt::BuildProgress& p) {
     if (interrupted()) return false;
     const double f = p.slices_total ? static_cast<double>(p.slices_done) / static_cast<double>(p.slices_total) : 1.0;
-    progress.update(f, p.input_bytes_done, p.assembling ? "writing file" : "slice " + std::to_string(p.slices_done) + "/" + std::to_string(p.slices_total));
+    progress.update(f, p.input_bytes_done,
+                    p.assembling ? "writing file"
+                                 : "slice " + std::to_string(p.slices_done) + "/" + std::to_string(p.slices_total));
     return true;
   };
   const std::uint64_t budget = opt.memory_budget ? opt.memory_budget : brickfmt::default_memory_budget();
   if (!a.quiet && !a.json) {
-    std::fprintf(stderr, "%s: %llux%llux%llu %s x%u (%s), %s; memory budget %s (working buffers %s)\n",
-                 a.input.c_str(), (unsigned long long)desc.dims[0], (unsigned long long)desc.dims[1],
-                 (unsigned long long)desc.dims[2], brickfmt::voxel_type_name(desc.type), desc.components,
-                 std::string(importer.format_name()).c_str(),
+    std::fprintf(stderr, "%s: %llux%llux%llu %s x%u (%s), %s; memory budget %s (working buffers %s)\n", a.input.c_str(),
+                 (unsigned long long)desc.dims[0], (unsigned long long)desc.dims[1], (unsigned long long)desc.dims[2],
+                 brickfmt::voxel_type_name(desc.type), desc.components, std::string(importer.format_name()).c_str(),
                  format_bytes(brickfmt::product(desc.dims) * desc.voxel_bytes()).c_str(), format_bytes(budget).c_str(),
                  format_bytes(brickfmt::estimate_build_memory(desc, opt)).c_str());
   }
@@ -271,12 +288,14 @@ int main(int argc, char** argv) {
     j["warnings"] = warnings;
     std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   } else if (!a.quiet) {
-    std::fprintf(stderr, "wrote %s: %s (ratio %.2f), %zu levels, %llu bricks (%llu constant), %.2f s, %.0f MB/s; staged %s in memory, %s spilled\n",
+    std::fprintf(stderr,
+                 "wrote %s: %s (ratio %.2f), %zu levels, %llu bricks (%llu constant), %.2f s, %.0f MB/s; staged %s in "
+                 "memory, %s spilled\n",
                  a.output.c_str(), format_bytes(r.file_bytes).c_str(),
                  r.file_bytes ? double(r.input_bytes) / double(r.file_bytes) : 0.0, r.description.levels.size(),
                  (unsigned long long)r.bricks, (unsigned long long)r.constant_bricks, r.seconds,
-                 r.seconds > 0 ? double(r.input_bytes) / 1e6 / r.seconds : 0.0, format_bytes(r.staged_in_memory).c_str(),
-                 format_bytes(r.spilled_bytes).c_str());
+                 r.seconds > 0 ? double(r.input_bytes) / 1e6 / r.seconds : 0.0,
+                 format_bytes(r.staged_in_memory).c_str(), format_bytes(r.spilled_bytes).c_str());
   }
   return kExitOk;
 }

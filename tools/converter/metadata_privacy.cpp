@@ -12,8 +12,8 @@ bool may_identify_patient(const std::string& key) {
   std::transform(k.begin(), k.end(), k.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   // Arbitrary user fields of the formats and free-text fields.
   static constexpr std::array<std::string_view, 8> kPrefixes = {
-      "nrrd.kv.",      "nrrd.content", "nrrd.data_file", "nifti.descrip", "nifti.aux_file",
-      "nifti.db_name", "source_file",  "metaimage.elementdatafile"};
+      "nrrd.kv.",       "nrrd.content",  "nrrd.data_file", "nifti.descrip",
+      "nifti.aux_file", "nifti.db_name", "source_file",    "metaimage.elementdatafile"};
   for (auto p : kPrefixes) {
     if (k.rfind(p, 0) == 0) return true;
   }
@@ -28,24 +28,50 @@ bool may_identify_patient(const std::string& key) {
   // DICOM attributes ("dicom.<Keyword>") are withheld unless known to be
   // technical: UIDs, times, device and protocol names identify as well as names do.
   if (k.rfind("dicom.", 0) == 0) {
-    static constexpr std::array<std::string_view, 36> kTechnical = {
-        "modality",        "sopclassuid",          "transfersyntaxuid",     "transfer_syntax",
-        "imagetype",       "seriesnumber",         "photometricinterpretation", "samplesperpixel",
-        "rows",            "columns",              "bitsallocated",         "bitsstored",
-        "highbit",         "pixelrepresentation",  "planarconfiguration",   "numberofframes",
-        "windowcenter",    "windowwidth",          "lossyimagecompression", "lossyimagecompressionratio",
-        "slicethickness",  "spacingbetweenslices", "kvp",                   "convolutionkernel",
-        "magneticfieldstrength", "repetitiontime", "echotime",              "doseunits",
-        "imageorientationpatient", "pixelspacing", "rescaleslope",          "rescaleintercept",
-        "rescaletype",     "series_selected",      "slices",                "files"};
+    static constexpr std::array<std::string_view, 36> kTechnical = {"modality",
+                                                                    "sopclassuid",
+                                                                    "transfersyntaxuid",
+                                                                    "transfer_syntax",
+                                                                    "imagetype",
+                                                                    "seriesnumber",
+                                                                    "photometricinterpretation",
+                                                                    "samplesperpixel",
+                                                                    "rows",
+                                                                    "columns",
+                                                                    "bitsallocated",
+                                                                    "bitsstored",
+                                                                    "highbit",
+                                                                    "pixelrepresentation",
+                                                                    "planarconfiguration",
+                                                                    "numberofframes",
+                                                                    "windowcenter",
+                                                                    "windowwidth",
+                                                                    "lossyimagecompression",
+                                                                    "lossyimagecompressionratio",
+                                                                    "slicethickness",
+                                                                    "spacingbetweenslices",
+                                                                    "kvp",
+                                                                    "convolutionkernel",
+                                                                    "magneticfieldstrength",
+                                                                    "repetitiontime",
+                                                                    "echotime",
+                                                                    "doseunits",
+                                                                    "imageorientationpatient",
+                                                                    "pixelspacing",
+                                                                    "rescaleslope",
+                                                                    "rescaleintercept",
+                                                                    "rescaletype",
+                                                                    "series_selected",
+                                                                    "slices",
+                                                                    "files"};
     const std::string_view name = std::string_view(k).substr(6);
     return std::find(kTechnical.begin(), kTechnical.end(), name) == kTechnical.end();
   }
   // DICOM tags carried in headers (ITK writes "0010|0010 = Doe^John" into MetaImage files).
   if (k.find('|') != std::string::npos) return true;
-  static constexpr std::array<std::string_view, 14> kWords = {"patient", "name", "birth", "physician", "institution",
-                                                               "address", "operator", "accession", "study", "date",
-                                                               "comment", "descrip", "referring", "performing"};
+  static constexpr std::array<std::string_view, 14> kWords = {
+      "patient",   "name",  "birth", "physician", "institution", "address",   "operator",
+      "accession", "study", "date",  "comment",   "descrip",     "referring", "performing"};
   for (auto w : kWords) {
     if (k.find(w) != std::string::npos) return true;
   }

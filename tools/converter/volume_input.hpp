@@ -25,8 +25,8 @@ struct ImportOptions {
   std::optional<brickfmt::Vec3u> dims;
   std::optional<brickfmt::VoxelType> type;
   std::optional<std::uint32_t> components;
-  std::optional<bool> big_endian;      // --endian big|little
-  std::optional<std::uint64_t> offset; // header bytes to skip (raw)
+  std::optional<bool> big_endian;       // --endian big|little
+  std::optional<std::uint64_t> offset;  // header bytes to skip (raw)
   std::optional<brickfmt::Vec3d> spacing;
   // Threads an importer may use inside read_slab (the synthetic generators do);
   // 0 = one per hardware thread.
@@ -60,16 +60,14 @@ struct ImporterInfo {
   std::string_view name;  // as given to --format
   // True when this importer recognises the file from its name and/or first bytes.
   bool (*probe)(const std::string& path, std::span<const std::byte> head);
-  brickfmt::Result<std::unique_ptr<VolumeInput>> (*open)(const std::string& path,
-                                                          const ImportOptions& options);
+  brickfmt::Result<std::unique_ptr<VolumeInput>> (*open)(const std::string& path, const ImportOptions& options);
 };
 
 // Every importer, listed explicitly (no static registration).
 std::span<const ImporterInfo> importers();
 
 // Picks the importer named by `format` ("" = detect from the file), and opens it.
-brickfmt::Result<std::unique_ptr<VolumeInput>> open_volume(const std::string& path,
-                                                           std::string_view format,
+brickfmt::Result<std::unique_ptr<VolumeInput>> open_volume(const std::string& path, std::string_view format,
                                                            const ImportOptions& options);
 
 }  // namespace brickconv

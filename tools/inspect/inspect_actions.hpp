@@ -22,7 +22,7 @@ VerifyResult verify_file(const brickfmt::Reader& r, unsigned threads, bool quiet
 
 struct CheckLevelsResult {
   std::uint64_t voxels_checked = 0;
-  std::uint64_t inexact_float_voxels = 0;  // float means one ulp from the long-double reference
+  std::uint64_t inexact_float_voxels = 0;       // float means one ulp from the long-double reference
   std::uint64_t within_lossy_bound_voxels = 0;  // lossy files: differ, but within the recorded bounds
   bool not_applicable = false;
   std::vector<std::string> problems;

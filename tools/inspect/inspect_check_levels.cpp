@@ -17,7 +17,10 @@ __extension__ typedef __int128 Int128;
 
 template <class T>
 bool is_nan_value(T v) {
-  if constexpr (std::is_floating_point_v<T>) return std::isnan(v); else return false;
+  if constexpr (std::is_floating_point_v<T>)
+    return std::isnan(v);
+  else
+    return false;
 }
 
 // Order key as the spec defines it (for min/max).
@@ -42,7 +45,7 @@ struct Acc {
   Int128 isum = 0;
   long double fsum = 0;
   std::uint64_t count = 0;
-  T pick{};        // min / max / nearest
+  T pick{};  // min / max / nearest
   bool have = false;
   bool nan_only = true;
   T first_nan{};
@@ -51,14 +54,16 @@ struct Acc {
 template <class T>
 class LevelChecker {
  public:
-  LevelChecker(const Reader& r, std::size_t k) : r_(r), k_(k), lv_(r.level(k)), comps_(r.description().volume.components) {
+  LevelChecker(const Reader& r, std::size_t k)
+      : r_(r), k_(k), lv_(r.level(k)), comps_(r.description().volume.components) {
     // A lossy file: level 0 decodes within e0 of its lossless values and level k within
     // e_k of the cascade's; mean, min, max and nearest move by at most e0 when their
     // inputs do, so the file's level k lies within e_k + e0 of the definition applied
     // to the decoded level 0 (plus the roundings, allowed as two ulps).
     if (const auto& l = r.description().lossy) tolerance_ = l->level_max_abs_error.at(k) + l->level_max_abs_error.at(0);
     acc_.resize(lv_.dims[0] * lv_.dims[1] * comps_);
-    expected_.resize(lv_.dims[0] * lv_.dims[1] * std::min<std::uint64_t>(r.description().brick_inner[2], lv_.dims[2]) * comps_);
+    expected_.resize(lv_.dims[0] * lv_.dims[1] * std::min<std::uint64_t>(r.description().brick_inner[2], lv_.dims[2]) *
+                     comps_);
   }
 
   void add_plane(const T* plane, std::uint64_t z0) {
@@ -71,14 +76,23 @@ class LevelChecker {
           const T v = plane[(y * n0[0] + x) * comps_ + c];
           Acc<T>& a = acc_[o + c];
           ++a.count;
-          if constexpr (std::is_floating_point_v<T>) a.fsum += static_cast<long double>(v); else a.isum += static_cast<Int128>(v);
+          if constexpr (std::is_floating_point_v<T>)
+            a.fsum += static_cast<long double>(v);
+          else
+            a.isum += static_cast<Int128>(v);
           if (is_nan_value(v)) {
             if (a.nan_only && a.count == 1) a.first_nan = v;
             continue;
           }
-          if (a.nan_only) { a.nan_only = false; }
-          if (f == DownsampleFilter::kMin) { if (!a.have || key_of(v) < key_of(a.pick)) a.pick = v; }
-          if (f == DownsampleFilter::kMax) { if (!a.have || key_of(v) > key_of(a.pick)) a.pick = v; }
+          if (a.nan_only) {
+            a.nan_only = false;
+          }
+          if (f == DownsampleFilter::kMin) {
+            if (!a.have || key_of(v) < key_of(a.pick)) a.pick = v;
+          }
+          if (f == DownsampleFilter::kMax) {
+            if (!a.have || key_of(v) > key_of(a.pick)) a.pick = v;
+          }
           a.have = true;
         }
         (void)z0;
@@ -89,7 +103,8 @@ class LevelChecker {
       for (std::uint64_t y = 0; y < lv_.dims[1]; ++y)
         for (std::uint64_t x = 0; x < lv_.dims[0]; ++x)
           for (std::uint32_t c = 0; c < comps_; ++c)
-            acc_[(y * lv_.dims[0] + x) * comps_ + c].pick = plane[((y * lv_.factors[1]) * n0[0] + x * lv_.factors[0]) * comps_ + c];
+            acc_[(y * lv_.dims[0] + x) * comps_ + c].pick =
+                plane[((y * lv_.factors[1]) * n0[0] + x * lv_.factors[0]) * comps_ + c];
     }
     const std::uint64_t zk = z0 / lv_.factors[2];
     if (z0 + 1 == std::min((zk + 1) * lv_.factors[2], n0[2])) finish_plane(zk);
@@ -110,7 +125,10 @@ class LevelChecker {
         } else {
           const Int128 n = a.count;
           Int128 q = a.isum / n, rem = a.isum % n;
-          if (rem < 0) { q -= 1; rem += n; }
+          if (rem < 0) {
+            q -= 1;
+            rem += n;
+          }
           if (2 * rem > n || (2 * rem == n && (q % 2 != 0))) q += 1;
           return static_cast<T>(q);
         }
@@ -151,8 +169,10 @@ class LevelChecker {
           continue;
         }
         if (tolerance_ >= 0) {
-          const long double big = std::max(std::fabs(static_cast<long double>(want)), std::fabs(static_cast<long double>(have)));
-          const long double ulp = static_cast<long double>(std::nextafter(static_cast<T>(big), std::numeric_limits<T>::infinity())) - big;
+          const long double big =
+              std::max(std::fabs(static_cast<long double>(want)), std::fabs(static_cast<long double>(have)));
+          const long double ulp =
+              static_cast<long double>(std::nextafter(static_cast<T>(big), std::numeric_limits<T>::infinity())) - big;
           if (std::fabs(static_cast<long double>(have) - static_cast<long double>(want)) <= tolerance_ + 2 * ulp) {
             ++within_bound_;
             continue;
@@ -161,10 +181,12 @@ class LevelChecker {
       }
       if (mismatches_++ == 0) {
         const std::size_t v = i / comps_;
-        const std::uint64_t x = v % lv_.dims[0], y = (v / lv_.dims[0]) % lv_.dims[1], z = z0 + v / lv_.dims[0] / lv_.dims[1];
+        const std::uint64_t x = v % lv_.dims[0], y = (v / lv_.dims[0]) % lv_.dims[1],
+                            z = z0 + v / lv_.dims[0] / lv_.dims[1];
         first_ = "level " + std::to_string(k_) + " voxel (" + std::to_string(x) + "," + std::to_string(y) + "," +
                  std::to_string(z) + ") component " + std::to_string(i % comps_) + ": file has " +
-                 std::to_string(static_cast<long double>(have)) + ", the definition gives " + std::to_string(static_cast<long double>(want));
+                 std::to_string(static_cast<long double>(have)) + ", the definition gives " +
+                 std::to_string(static_cast<long double>(want));
       }
     }
   }
@@ -206,7 +228,8 @@ CheckLevelsResult check_typed(const Reader& r) {
     res.inexact_float_voxels += levels[i].inexact_floats();
     res.within_lossy_bound_voxels += levels[i].within_lossy_bound();
     if (levels[i].mismatches()) {
-      res.problems.push_back(std::to_string(levels[i].mismatches()) + " voxel(s) differ; first: " + levels[i].first_problem());
+      res.problems.push_back(std::to_string(levels[i].mismatches()) +
+                             " voxel(s) differ; first: " + levels[i].first_problem());
     }
   }
   return res;
@@ -224,16 +247,26 @@ CheckLevelsResult check_levels(const Reader& r) {
     return res;
   }
   switch (r.description().volume.type) {
-    case VoxelType::kU8: return check_typed<std::uint8_t>(r);
-    case VoxelType::kI8: return check_typed<std::int8_t>(r);
-    case VoxelType::kU16: return check_typed<std::uint16_t>(r);
-    case VoxelType::kI16: return check_typed<std::int16_t>(r);
-    case VoxelType::kU32: return check_typed<std::uint32_t>(r);
-    case VoxelType::kI32: return check_typed<std::int32_t>(r);
-    case VoxelType::kU64: return check_typed<std::uint64_t>(r);
-    case VoxelType::kI64: return check_typed<std::int64_t>(r);
-    case VoxelType::kF32: return check_typed<float>(r);
-    case VoxelType::kF64: return check_typed<double>(r);
+    case VoxelType::kU8:
+      return check_typed<std::uint8_t>(r);
+    case VoxelType::kI8:
+      return check_typed<std::int8_t>(r);
+    case VoxelType::kU16:
+      return check_typed<std::uint16_t>(r);
+    case VoxelType::kI16:
+      return check_typed<std::int16_t>(r);
+    case VoxelType::kU32:
+      return check_typed<std::uint32_t>(r);
+    case VoxelType::kI32:
+      return check_typed<std::int32_t>(r);
+    case VoxelType::kU64:
+      return check_typed<std::uint64_t>(r);
+    case VoxelType::kI64:
+      return check_typed<std::int64_t>(r);
+    case VoxelType::kF32:
+      return check_typed<float>(r);
+    case VoxelType::kF64:
+      return check_typed<double>(r);
   }
   return {};
 }

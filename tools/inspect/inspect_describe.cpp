@@ -11,14 +11,22 @@ using namespace brickfmt;
 
 json scalar_json(VoxelType t, const ScalarBits& s) {
   switch (t) {
-    case VoxelType::kU8: return s.as<std::uint8_t>();
-    case VoxelType::kI8: return s.as<std::int8_t>();
-    case VoxelType::kU16: return s.as<std::uint16_t>();
-    case VoxelType::kI16: return s.as<std::int16_t>();
-    case VoxelType::kU32: return s.as<std::uint32_t>();
-    case VoxelType::kI32: return s.as<std::int32_t>();
-    case VoxelType::kU64: return s.as<std::uint64_t>();
-    case VoxelType::kI64: return s.as<std::int64_t>();
+    case VoxelType::kU8:
+      return s.as<std::uint8_t>();
+    case VoxelType::kI8:
+      return s.as<std::int8_t>();
+    case VoxelType::kU16:
+      return s.as<std::uint16_t>();
+    case VoxelType::kI16:
+      return s.as<std::int16_t>();
+    case VoxelType::kU32:
+      return s.as<std::uint32_t>();
+    case VoxelType::kI32:
+      return s.as<std::int32_t>();
+    case VoxelType::kU64:
+      return s.as<std::uint64_t>();
+    case VoxelType::kI64:
+      return s.as<std::int64_t>();
     case VoxelType::kF32:
     case VoxelType::kF64: {
       const double v = scalar_to_double(t, s);
@@ -101,9 +109,15 @@ json describe_json(const Reader& r) {
     stored += s;
     bricks += r.bricks(k).size();
     constant += c;
-    levels.push_back({{"level", k}, {"dims", vec(lv.dims)}, {"factors", vec(lv.factors)}, {"spacing", vec(lv.spacing)},
-                      {"origin", vec(lv.origin)}, {"brick_grid", vec(lv.brick_grid)}, {"bricks", r.bricks(k).size()},
-                      {"constant_bricks", c}, {"stored_bytes", s}});
+    levels.push_back({{"level", k},
+                      {"dims", vec(lv.dims)},
+                      {"factors", vec(lv.factors)},
+                      {"spacing", vec(lv.spacing)},
+                      {"origin", vec(lv.origin)},
+                      {"brick_grid", vec(lv.brick_grid)},
+                      {"bricks", r.bricks(k).size()},
+                      {"constant_bricks", c},
+                      {"stored_bytes", s}});
   }
   const std::uint64_t raw0 = product(v.dims) * v.voxel_bytes();
   j["stored_bytes"] = stored;
@@ -113,7 +127,8 @@ json describe_json(const Reader& r) {
   j["compression_ratio"] = r.file_bytes() ? double(raw0) / double(r.file_bytes()) : 0.0;
   auto [lo, hi] = value_range(r);
   json range = json::array();
-  for (std::uint32_t c = 0; c < v.components; ++c) range.push_back({scalar_json(v.type, lo[c]), scalar_json(v.type, hi[c])});
+  for (std::uint32_t c = 0; c < v.components; ++c)
+    range.push_back({scalar_json(v.type, lo[c]), scalar_json(v.type, hi[c])});
   j["value_range"] = range;
   j["levels"] = levels;
   json meta = json::object();
@@ -139,32 +154,40 @@ void print_summary(const Reader& r, const std::string& path) {
   if (d.lossy) {
     const LossyInfo& l = *d.lossy;
     if (l.method == LossyMethod::kZfpAccuracy) {
-      std::printf("  lossy     zfp fixed accuracy, tolerance %g; max |error| %g (every voxel, all levels); %llu lossy bricks\n",
-                  l.nominal_bound, l.max_abs_error, (unsigned long long)l.lossy_bricks);
+      std::printf(
+          "  lossy     zfp fixed accuracy, tolerance %g; max |error| %g (every voxel, all levels); %llu lossy bricks\n",
+          l.nominal_bound, l.max_abs_error, (unsigned long long)l.lossy_bricks);
     } else {
-      std::printf("  lossy     quantized to %u bits per brick (largest scale/2 %g); max |error| %g (every voxel, all levels); "
-                  "%llu lossy bricks\n",
-                  unsigned{l.bits}, l.nominal_bound, l.max_abs_error, (unsigned long long)l.lossy_bricks);
+      std::printf(
+          "  lossy     quantized to %u bits per brick (largest scale/2 %g); max |error| %g (every voxel, all levels); "
+          "%llu lossy bricks\n",
+          unsigned{l.bits}, l.nominal_bound, l.max_abs_error, (unsigned long long)l.lossy_bricks);
     }
   }
   std::printf("  size      %s raw level 0 -> %s file, ratio %.2f; %llu bricks, %llu constant\n",
               brickcli::format_bytes(j["input_bytes"].get<std::uint64_t>()).c_str(),
               brickcli::format_bytes(r.file_bytes()).c_str(), j["compression_ratio"].get<double>(),
-              (unsigned long long)j["bricks"].get<std::uint64_t>(), (unsigned long long)j["constant_bricks"].get<std::uint64_t>());
+              (unsigned long long)j["bricks"].get<std::uint64_t>(),
+              (unsigned long long)j["constant_bricks"].get<std::uint64_t>());
   for (std::uint32_t c = 0; c < v.components; ++c) {
-    std::printf("  range     component %u: %s .. %s\n", c, j["value_range"][c][0].dump().c_str(), j["value_range"][c][1].dump().c_str());
+    std::printf("  range     component %u: %s .. %s\n", c, j["value_range"][c][0].dump().c_str(),
+                j["value_range"][c][1].dump().c_str());
   }
-  std::printf("  levels    %-5s %-22s %-12s %-22s %-14s %s\n", "level", "dims", "factors", "spacing", "bricks", "stored");
+  std::printf("  levels    %-5s %-22s %-12s %-22s %-14s %s\n", "level", "dims", "factors", "spacing", "bricks",
+              "stored");
   for (const auto& lv : j["levels"]) {
     char dims[64], fac[48], sp[64], grid[48];
     std::snprintf(dims, sizeof dims, "%llux%llux%llu", (unsigned long long)lv["dims"][0].get<std::uint64_t>(),
-                  (unsigned long long)lv["dims"][1].get<std::uint64_t>(), (unsigned long long)lv["dims"][2].get<std::uint64_t>());
+                  (unsigned long long)lv["dims"][1].get<std::uint64_t>(),
+                  (unsigned long long)lv["dims"][2].get<std::uint64_t>());
     std::snprintf(fac, sizeof fac, "%llu,%llu,%llu", (unsigned long long)lv["factors"][0].get<std::uint64_t>(),
-                  (unsigned long long)lv["factors"][1].get<std::uint64_t>(), (unsigned long long)lv["factors"][2].get<std::uint64_t>());
+                  (unsigned long long)lv["factors"][1].get<std::uint64_t>(),
+                  (unsigned long long)lv["factors"][2].get<std::uint64_t>());
     std::snprintf(sp, sizeof sp, "%.4gx%.4gx%.4g", lv["spacing"][0].get<double>(), lv["spacing"][1].get<double>(),
                   lv["spacing"][2].get<double>());
     std::snprintf(grid, sizeof grid, "%llux%llux%llu", (unsigned long long)lv["brick_grid"][0].get<std::uint64_t>(),
-                  (unsigned long long)lv["brick_grid"][1].get<std::uint64_t>(), (unsigned long long)lv["brick_grid"][2].get<std::uint64_t>());
+                  (unsigned long long)lv["brick_grid"][1].get<std::uint64_t>(),
+                  (unsigned long long)lv["brick_grid"][2].get<std::uint64_t>());
     std::printf("            %-5d %-22s %-12s %-22s %-14s %s\n", lv["level"].get<int>(), dims, fac, sp, grid,
                 brickcli::format_bytes(lv["stored_bytes"].get<std::uint64_t>()).c_str());
   }
@@ -187,12 +210,20 @@ json bricks_json(const Reader& r) {
         mn.push_back(scalar_json(d.volume.type, b.min[c]));
         mx.push_back(scalar_json(d.volume.type, b.max[c]));
       }
-      out.push_back({{"level", k}, {"x", i % g[0]}, {"y", (i / g[0]) % g[1]}, {"z", i / g[0] / g[1]},
-                     {"offset", b.offset}, {"stored_bytes", b.stored_bytes}, {"codec", codec_name(b.codec)},
+      out.push_back({{"level", k},
+                     {"x", i % g[0]},
+                     {"y", (i / g[0]) % g[1]},
+                     {"z", i / g[0] / g[1]},
+                     {"offset", b.offset},
+                     {"stored_bytes", b.stored_bytes},
+                     {"codec", codec_name(b.codec)},
                      {"shuffle", (b.filters & kFilterShuffle) != 0},
-                     {"quantize", (b.filters & kFilterQuantize8) ? 8 : (b.filters & kFilterQuantize16) ? 16 : 0},
+                     {"quantize", (b.filters & kFilterQuantize8)    ? 8
+                                  : (b.filters & kFilterQuantize16) ? 16
+                                                                    : 0},
                      {"constant", b.is_constant()},
-                     {"checksum", b.checksum}, {"min", d.volume.components == 1 ? mn[0] : mn},
+                     {"checksum", b.checksum},
+                     {"min", d.volume.components == 1 ? mn[0] : mn},
                      {"max", d.volume.components == 1 ? mx[0] : mx}});
     }
   }

@@ -3,28 +3,29 @@
 #include <cstdio>
 #include <iostream>
 
-#include "cli_common.hpp"
-#include "cli_parse.hpp"
 #include "atomic_output.hpp"
 #include "brickfmt/rebrick.hpp"
+#include "cli_common.hpp"
+#include "cli_parse.hpp"
 #include "inspect_actions.hpp"
 
 using namespace brickcli;
 
 int main(int argc, char** argv) {
   CLI::App app{"brick-inspect: describe, verify and extract from a .brick file."};
-  app.footer(std::string("\nExamples:\n"
-                         "  brick-inspect ct.brick                      human summary\n"
-                         "  brick-inspect ct.brick --json               the same as JSON\n"
-                         "  brick-inspect ct.brick --bricks --json      every brick record\n"
-                         "  brick-inspect ct.brick --verify             check every checksum and decode every brick\n"
-                         "  brick-inspect ct.brick --check-levels       coarse levels equal the exact mean of level 0\n"
-                         "  brick-inspect ct.brick --extract-level 2 -o level2.raw\n"
-                         "  brick-inspect ct.brick --extract-brick 0,1,2,3 -o brick.raw   (with its ghost shell)\n"
-                         "  brick-inspect ct.brick --rebrick 16,1 --extract-brick 0,5,2,7 -o small.raw\n"
-                         "  brick-inspect ct.brick --rebrick 16 --bricks --json   (small-brick records, no decoding)\n\n"
-                         "Extracted voxels are raw little-endian, x fastest, components interleaved.\n") +
-             kExitCodeHelp);
+  app.footer(
+      std::string("\nExamples:\n"
+                  "  brick-inspect ct.brick                      human summary\n"
+                  "  brick-inspect ct.brick --json               the same as JSON\n"
+                  "  brick-inspect ct.brick --bricks --json      every brick record\n"
+                  "  brick-inspect ct.brick --verify             check every checksum and decode every brick\n"
+                  "  brick-inspect ct.brick --check-levels       coarse levels equal the exact mean of level 0\n"
+                  "  brick-inspect ct.brick --extract-level 2 -o level2.raw\n"
+                  "  brick-inspect ct.brick --extract-brick 0,1,2,3 -o brick.raw   (with its ghost shell)\n"
+                  "  brick-inspect ct.brick --rebrick 16,1 --extract-brick 0,5,2,7 -o small.raw\n"
+                  "  brick-inspect ct.brick --rebrick 16 --bricks --json   (small-brick records, no decoding)\n\n"
+                  "Extracted voxels are raw little-endian, x fastest, components interleaved.\n") +
+      kExitCodeHelp);
   std::string path, output, extract_brick, rebrick;
   int extract_level = -1;
   bool json = false, bricks = false, verify = false, quiet = false, check = false;
@@ -33,10 +34,12 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "machine-readable output (one JSON object)");
   app.add_flag("--bricks", bricks, "list every brick record (with --json: as JSON)");
   app.add_flag("--verify", verify, "check the index and every brick's checksum, decode every brick");
-  app.add_flag("--check-levels", check, "recompute every coarse level from level 0 by the filter's definition and compare");
+  app.add_flag("--check-levels", check,
+               "recompute every coarse level from level 0 by the filter's definition and compare");
   app.add_option("--extract-level", extract_level, "write level L as raw voxels (no ghosts) to -o");
   app.add_option("--extract-brick", extract_brick, "L,X,Y,Z: write one brick with its ghost shell to -o");
-  app.add_option("--rebrick", rebrick, "INNER[,GHOST]: with --extract-brick or --bricks, go through the runtime rebricker\n"
+  app.add_option("--rebrick", rebrick,
+                 "INNER[,GHOST]: with --extract-brick or --bricks, go through the runtime rebricker\n"
                  "(small bricks served from the stored ones, as a renderer gets them)");
   app.add_option("-o,--output", output, "output file for --extract-*");
   app.add_option("--threads", threads, "threads for --verify (default: all cores)");
@@ -62,13 +65,15 @@ int main(int argc, char** argv) {
       return fail(brickfmt::invalid_argument("--rebrick wants INNER[,GHOST], e.g. 16 or 16,1; got '" + rebrick + "'"));
     }
     const std::uint64_t n = std::stoull(a);
-    const brickfmt::Vec3u inner{std::min(n, r.description().brick_inner[0]), std::min(n, r.description().brick_inner[1]),
-                      std::min(n, r.description().brick_inner[2])};
+    const brickfmt::Vec3u inner{std::min(n, r.description().brick_inner[0]),
+                                std::min(n, r.description().brick_inner[1]),
+                                std::min(n, r.description().brick_inner[2])};
     cache = std::make_unique<brickfmt::BrickCache>(r, 256ull << 20, brickfmt::CachePolicy::kLru);
     auto v = brickfmt::RebrickedView::create(*cache, inner, b.empty() ? r.description().ghost : std::stoul(b));
     if (!v) return fail(v.status());
     view.emplace(std::move(*v));
-    if (extract_brick.empty() && !bricks) return fail(brickfmt::invalid_argument("--rebrick goes with --extract-brick or --bricks"));
+    if (extract_brick.empty() && !bricks)
+      return fail(brickfmt::invalid_argument("--rebrick goes with --extract-brick or --bricks"));
   }
 
   if (extract_level >= 0) {
@@ -90,7 +95,8 @@ int main(int argc, char** argv) {
     }
     if (view) {
       const brickfmt::Vec3u p{v[1], v[2], v[3]};
-      if (v[0] >= view->level_count()) return fail(brickfmt::invalid_argument("level " + std::to_string(v[0]) + " does not exist"));
+      if (v[0] >= view->level_count())
+        return fail(brickfmt::invalid_argument("level " + std::to_string(v[0]) + " does not exist"));
       std::vector<std::byte> buf(view->brick_bytes(v[0], p, true));
       if (auto st = view->read_brick(v[0], p, buf, true); !st) return fail(st);
       auto file = brickcli::AtomicOutput::create(output);
@@ -100,16 +106,19 @@ int main(int argc, char** argv) {
     } else if (auto st = brickinspect::extract_brick(r, v[0], {v[1], v[2], v[3]}, output); !st) {
       return fail(st);
     }
-    if (!quiet && !json) std::fprintf(stderr, "wrote level %llu brick (%llu,%llu,%llu) with ghosts to %s\n",
-                                      (unsigned long long)v[0], (unsigned long long)v[1], (unsigned long long)v[2],
-                                      (unsigned long long)v[3], output.c_str());
+    if (!quiet && !json)
+      std::fprintf(stderr, "wrote level %llu brick (%llu,%llu,%llu) with ghosts to %s\n", (unsigned long long)v[0],
+                   (unsigned long long)v[1], (unsigned long long)v[2], (unsigned long long)v[3], output.c_str());
     return kExitOk;
   }
   if (verify) {
     const auto res = brickinspect::verify_file(r, threads, quiet || json);
     if (json) {
-      nlohmann::json j{{"file", path}, {"ok", res.problems.empty()}, {"bricks", res.bricks},
-                       {"checked_stored_bytes", res.checked_bytes}, {"problems", res.problems}};
+      nlohmann::json j{{"file", path},
+                       {"ok", res.problems.empty()},
+                       {"bricks", res.bricks},
+                       {"checked_stored_bytes", res.checked_bytes},
+                       {"problems", res.problems}};
       std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     } else {
       for (const auto& p : res.problems) std::fprintf(stderr, "brick-inspect: %s\n", p.c_str());
@@ -122,22 +131,29 @@ int main(int argc, char** argv) {
   if (check) {
     const auto res = brickinspect::check_levels(r);
     if (json) {
-      nlohmann::json j{{"file", path}, {"ok", res.problems.empty()}, {"filter", brickfmt::filter_name(r.description().filter)},
-                       {"voxels_checked", res.voxels_checked}, {"inexact_float_voxels", res.inexact_float_voxels},
+      nlohmann::json j{{"file", path},
+                       {"ok", res.problems.empty()},
+                       {"filter", brickfmt::filter_name(r.description().filter)},
+                       {"voxels_checked", res.voxels_checked},
+                       {"inexact_float_voxels", res.inexact_float_voxels},
                        {"within_lossy_bound_voxels", res.within_lossy_bound_voxels},
                        {"problems", res.problems}};
       std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     } else {
       for (const auto& p : res.problems) std::fprintf(stderr, "brick-inspect: %s\n", p.c_str());
       if (!res.not_applicable) {
-        std::printf("%s: %s: %llu coarse voxels recomputed from level 0 by the %s definition; %llu differ%s\n", path.c_str(),
-                    res.problems.empty() ? "OK" : "MISMATCH", (unsigned long long)res.voxels_checked,
+        std::printf("%s: %s: %llu coarse voxels recomputed from level 0 by the %s definition; %llu differ%s\n",
+                    path.c_str(), res.problems.empty() ? "OK" : "MISMATCH", (unsigned long long)res.voxels_checked,
                     brickfmt::filter_name(r.description().filter),
                     (unsigned long long)(res.problems.empty() ? 0 : res.problems.size()),
-                    res.inexact_float_voxels ? (" (" + std::to_string(res.inexact_float_voxels) + " float voxels one ulp off the long-double reference)").c_str() : "");
+                    res.inexact_float_voxels ? (" (" + std::to_string(res.inexact_float_voxels) +
+                                                " float voxels one ulp off the long-double reference)")
+                                                   .c_str()
+                                             : "");
         if (res.within_lossy_bound_voxels) {
-          std::printf("%s: lossy file: %llu coarse voxels differ from the definition within the recorded error bounds\n",
-                      path.c_str(), (unsigned long long)res.within_lossy_bound_voxels);
+          std::printf(
+              "%s: lossy file: %llu coarse voxels differ from the definition within the recorded error bounds\n",
+              path.c_str(), (unsigned long long)res.within_lossy_bound_voxels);
         }
       }
     }
@@ -157,8 +173,13 @@ int main(int argc, char** argv) {
           mn.push_back(brickinspect::scalar_json(d.volume.type, rec.min[c]));
           mx.push_back(brickinspect::scalar_json(d.volume.type, rec.max[c]));
         }
-        out.push_back({{"level", k}, {"x", p[0]}, {"y", p[1]}, {"z", p[2]}, {"exact", rec.exact},
-                       {"min", d.volume.components == 1 ? mn[0] : mn}, {"max", d.volume.components == 1 ? mx[0] : mx}});
+        out.push_back({{"level", k},
+                       {"x", p[0]},
+                       {"y", p[1]},
+                       {"z", p[2]},
+                       {"exact", rec.exact},
+                       {"min", d.volume.components == 1 ? mn[0] : mn},
+                       {"max", d.volume.components == 1 ? mx[0] : mx}});
       }
     }
     std::cout << out.dump(json ? 1 : -1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
@@ -169,11 +190,13 @@ int main(int argc, char** argv) {
     if (json) {
       std::cout << b.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     } else {
-      std::printf("%-5s %-6s %-6s %-6s %-14s %-12s %-6s %-8s %-s\n", "level", "x", "y", "z", "offset", "stored", "codec", "const", "min..max");
+      std::printf("%-5s %-6s %-6s %-6s %-14s %-12s %-6s %-8s %-s\n", "level", "x", "y", "z", "offset", "stored",
+                  "codec", "const", "min..max");
       for (const auto& e : b) {
         std::printf("%-5d %-6llu %-6llu %-6llu %-14llu %-12llu %-6s %-8s %s..%s\n", e["level"].get<int>(),
                     (unsigned long long)e["x"].get<std::uint64_t>(), (unsigned long long)e["y"].get<std::uint64_t>(),
-                    (unsigned long long)e["z"].get<std::uint64_t>(), (unsigned long long)e["offset"].get<std::uint64_t>(),
+                    (unsigned long long)e["z"].get<std::uint64_t>(),
+                    (unsigned long long)e["offset"].get<std::uint64_t>(),
                     (unsigned long long)e["stored_bytes"].get<std::uint64_t>(), e["codec"].get<std::string>().c_str(),
                     e["constant"].get<bool>() ? "yes" : "no", e["min"].dump().c_str(), e["max"].dump().c_str());
       }

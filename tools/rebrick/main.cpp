@@ -21,11 +21,13 @@ using namespace brickcli;
 
 int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 1 << 20);
-  CLI::App app{"brick-rebrick: rewrite a .brick file with other bricks, ghosts, codec or layout, without the original input."};
-  app.footer(std::string("\nSettings not given are kept from the input file.\n\nExamples:\n"
-                         "  brick-rebrick ct.brick -o ct32.brick --brick 32 --ghost 2\n"
-                         "  brick-rebrick ct.brick -o ct-zstd.brick --codec zstd:9 --layout morton --memory 512MiB\n\n") +
-             kExitCodeHelp);
+  CLI::App app{
+      "brick-rebrick: rewrite a .brick file with other bricks, ghosts, codec or layout, without the original input."};
+  app.footer(
+      std::string("\nSettings not given are kept from the input file.\n\nExamples:\n"
+                  "  brick-rebrick ct.brick -o ct32.brick --brick 32 --ghost 2\n"
+                  "  brick-rebrick ct.brick -o ct-zstd.brick --codec zstd:9 --layout morton --memory 512MiB\n\n") +
+      kExitCodeHelp);
   std::string in, out, brick, codec, layout, filter, shuffle = "auto", memory, sub_stats = "keep";
   int ghost = -1;
   std::uint64_t seed = 0;
@@ -35,12 +37,15 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", out, "output .brick file (written atomically)")->required();
   app.add_option("--brick", brick, "inner brick size: N or X,Y,Z (default: the input's)");
   app.add_option("--ghost", ghost, "ghost voxels, 0..4 (default: the input's)");
-  app.add_option("--codec", codec, "none | lz4 | lz4hc[:L] | zstd[:L] | bzip2[:L] | zfp:accuracy=TOL (default: the input's; lz4 for a zfp input)");
+  app.add_option(
+      "--codec", codec,
+      "none | lz4 | lz4hc[:L] | zstd[:L] | bzip2[:L] | zfp:accuracy=TOL (default: the input's; lz4 for a zfp input)");
   app.add_option("--shuffle", shuffle, "auto|on|off (default auto)");
   app.add_option("--layout", layout, "scanline|morton|hilbert|random (default: the input's)");
   app.add_option("--seed", seed, "seed for --layout random");
   app.add_option("--filter", filter, "mean|median|min|max|mode|nearest (default: the input's)");
-  app.add_option("--sub-brick-stats", sub_stats, "keep (the input's shapes that still fit), none, or sizes like 16,32 or 16:2");
+  app.add_option("--sub-brick-stats", sub_stats,
+                 "keep (the input's shapes that still fit), none, or sizes like 16,32 or 16:2");
   app.add_option("--memory", memory, "memory budget for the whole run (default: min(2 GiB, RAM/4))");
   app.add_option("--threads", threads, "worker threads (default: all cores)");
   app.add_flag("--fsync", fsync, "fsync the file before renaming it into place");
@@ -76,9 +81,12 @@ int main(int argc, char** argv) {
     if (!c) return fail(c.status());
     opt.codec = *c;
   }
-  if (shuffle == "on") opt.shuffle = brickfmt::ShuffleMode::kOn;
-  else if (shuffle == "off") opt.shuffle = brickfmt::ShuffleMode::kOff;
-  else if (shuffle != "auto") return usage("--shuffle must be auto, on or off");
+  if (shuffle == "on")
+    opt.shuffle = brickfmt::ShuffleMode::kOn;
+  else if (shuffle == "off")
+    opt.shuffle = brickfmt::ShuffleMode::kOff;
+  else if (shuffle != "auto")
+    return usage("--shuffle must be auto, on or off");
   if (!layout.empty()) {
     auto l = brickfmt::parse_layout(layout);
     if (!l) return usage("--layout must be scanline, morton, hilbert or random");
@@ -128,16 +136,17 @@ int main(int argc, char** argv) {
   // A slab can straddle two stored rows when the new z size does not divide the old.
   const std::uint64_t cache_bytes = 2 * row;
   if (cache_bytes >= budget) {
-    return fail(brickfmt::out_of_memory("the memory budget of " + format_bytes(budget) + " cannot hold two rows of stored bricks (" +
-                                        format_bytes(cache_bytes) + "); raise --memory"));
+    return fail(brickfmt::out_of_memory("the memory budget of " + format_bytes(budget) +
+                                        " cannot hold two rows of stored bricks (" + format_bytes(cache_bytes) +
+                                        "); raise --memory"));
   }
   opt.memory_budget = budget - cache_bytes;
   brickfmt::BrickCache cache(*reader, cache_bytes, brickfmt::CachePolicy::kLru);
   brickfmt::BrickFileSource source(cache, 0);
   opt.extra_metadata = {
       {"converter", std::string("brick-rebrick ") + brickfmt::library_version()},
-      {"converter_settings", "brick=" + std::to_string(opt.brick_inner[0]) + "," + std::to_string(opt.brick_inner[1]) + "," +
-                                 std::to_string(opt.brick_inner[2]) + " ghost=" + std::to_string(opt.ghost) +
+      {"converter_settings", "brick=" + std::to_string(opt.brick_inner[0]) + "," + std::to_string(opt.brick_inner[1]) +
+                                 "," + std::to_string(opt.brick_inner[2]) + " ghost=" + std::to_string(opt.ghost) +
                                  " codec=" + brickfmt::to_string(opt.codec) + " shuffle=" + shuffle + " layout=" +
                                  brickfmt::layout_name(opt.layout) + " filter=" + brickfmt::filter_name(opt.filter)}};
 
@@ -146,7 +155,8 @@ int main(int argc, char** argv) {
   opt.progress = [&](const brickfmt::BuildProgress& p) {
     if (interrupted()) return false;
     progress.update(p.slices_total ? double(p.slices_done) / double(p.slices_total) : 1.0, p.input_bytes_done,
-                    p.assembling ? "writing file" : "slice " + std::to_string(p.slices_done) + "/" + std::to_string(p.slices_total));
+                    p.assembling ? "writing file"
+                                 : "slice " + std::to_string(p.slices_done) + "/" + std::to_string(p.slices_total));
     return true;
   };
   auto report = brickfmt::build_file(source, opt, out);
@@ -170,9 +180,10 @@ int main(int argc, char** argv) {
                      {"spilled_bytes", report->spilled_bytes}};
     std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   } else if (!quiet) {
-    std::fprintf(stderr, "wrote %s: %s, %llu bricks, %.2f s; decoded %llu stored bricks once each (%s read), cache %s\n",
-                 out.c_str(), format_bytes(report->file_bytes).c_str(), (unsigned long long)report->bricks, report->seconds,
-                 (unsigned long long)c.misses, format_bytes(c.bytes_read).c_str(), format_bytes(cache_bytes).c_str());
+    std::fprintf(
+        stderr, "wrote %s: %s, %llu bricks, %.2f s; decoded %llu stored bricks once each (%s read), cache %s\n",
+        out.c_str(), format_bytes(report->file_bytes).c_str(), (unsigned long long)report->bricks, report->seconds,
+        (unsigned long long)c.misses, format_bytes(c.bytes_read).c_str(), format_bytes(cache_bytes).c_str());
   }
   return kExitOk;
 }

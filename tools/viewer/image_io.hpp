@@ -14,7 +14,7 @@ brickfmt::Status write_png(const std::string& path, const Image& image);
 brickfmt::Result<Image> read_image(const std::string& path);
 
 struct ImageDifference {
-  double psnr_db = 0;          // +inf for identical images
+  double psnr_db = 0;            // +inf for identical images
   double max_channel_error = 0;  // in 8-bit steps
   double mean_abs_error = 0;     // in 8-bit steps
   std::uint64_t differing_pixels = 0;

@@ -3,8 +3,8 @@
 // between frames until no ray misses one, and reports what the scene needed.
 // --reference renders the brute-force ground truth; --compare measures PSNR.
 #include <malloc.h>
-#include <unistd.h>
 #include <tbb/global_control.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -57,16 +57,19 @@ int compare_files(const std::string& a, const std::string& b, bool json) {
   auto d = compare_images(*ia, *ib);
   if (!d) return fail(d.status());
   if (json) {
-    std::cout << nlohmann::json{{"a", a}, {"b", b}, {"psnr_db", std::isinf(d->psnr_db) ? nlohmann::json("inf") : nlohmann::json(d->psnr_db)},
-                                {"max_channel_error", d->max_channel_error}, {"mean_abs_error", d->mean_abs_error},
+    std::cout << nlohmann::json{{"a", a},
+                                {"b", b},
+                                {"psnr_db",
+                                 std::isinf(d->psnr_db) ? nlohmann::json("inf") : nlohmann::json(d->psnr_db)},
+                                {"max_channel_error", d->max_channel_error},
+                                {"mean_abs_error", d->mean_abs_error},
                                 {"differing_pixels", d->differing_pixels}}
                      .dump(2)
               << "\n";
   } else {
     std::printf("PSNR %s dB, max channel error %.0f/255, mean %.4f/255, %llu of %llu pixels differ\n",
                 std::isinf(d->psnr_db) ? "inf" : std::to_string(d->psnr_db).c_str(), d->max_channel_error,
-                d->mean_abs_error, (unsigned long long)d->differing_pixels,
-                (unsigned long long)ia->width * ia->height);
+                d->mean_abs_error, (unsigned long long)d->differing_pixels, (unsigned long long)ia->width * ia->height);
   }
   return kExitOk;
 }
@@ -75,22 +78,26 @@ int compare_files(const std::string& a, const std::string& b, bool json) {
 
 int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 1 << 20);
-  CLI::App app{"brick-view: render a .brick file to PNG with the ray-guided CPU renderer (or the brute-force reference)."};
-  app.footer(std::string("\nExamples:\n"
-                         "  brick-view ct.brick -o ct.png --tf ct-bone --shading\n"
-                         "  brick-view ct.brick -o ref.png --reference --size 800x600\n"
-                         "  brick-view ct.brick -o guided.png --size 800x600 --compare ref.png\n"
-                         "  brick-view ct.brick -o turn.png --frames 36 --stats stats.json --pool 256MiB\n"
-                         "  brick-view ct.brick -o ct.png --serve-brick 16 --classify classes.png\n"
-                         "  brick-view --compare a.png b.png\n\n"
-                         "Camera: orbits the volume's centre; azimuth about the volume's z axis (0 looks along +y),\n"
-                         "elevation above its xy plane; --distance in bounding-sphere radii (default: the sphere fits).\n"
-                         "Transfer functions: presets ") +
-             tf_preset_names() +
-             ", or a file of 'x r g b a' lines\n(first line 'domain normalized|physical') or JSON {\"domain\":..., \"points\": [[x,r,g,b,a],...]}.\n"
-             "Opacity is per level-0 voxel and corrected for the sampling rate.\n\n" +
-             kExitCodeHelp);
-  std::string input, output, size = "1920x1080", tf_name = "grey", mode = "dvr", strategy = "greedy", policy = "frame-aware";
+  CLI::App app{
+      "brick-view: render a .brick file to PNG with the ray-guided CPU renderer (or the brute-force reference)."};
+  app.footer(
+      std::string("\nExamples:\n"
+                  "  brick-view ct.brick -o ct.png --tf ct-bone --shading\n"
+                  "  brick-view ct.brick -o ref.png --reference --size 800x600\n"
+                  "  brick-view ct.brick -o guided.png --size 800x600 --compare ref.png\n"
+                  "  brick-view ct.brick -o turn.png --frames 36 --stats stats.json --pool 256MiB\n"
+                  "  brick-view ct.brick -o ct.png --serve-brick 16 --classify classes.png\n"
+                  "  brick-view --compare a.png b.png\n\n"
+                  "Camera: orbits the volume's centre; azimuth about the volume's z axis (0 looks along +y),\n"
+                  "elevation above its xy plane; --distance in bounding-sphere radii (default: the sphere fits).\n"
+                  "Transfer functions: presets ") +
+      tf_preset_names() +
+      ", or a file of 'x r g b a' lines\n(first line 'domain normalized|physical') or JSON {\"domain\":..., "
+      "\"points\": [[x,r,g,b,a],...]}.\n"
+      "Opacity is per level-0 voxel and corrected for the sampling rate.\n\n" +
+      kExitCodeHelp);
+  std::string input, output, size = "1920x1080", tf_name = "grey", mode = "dvr", strategy = "greedy",
+                             policy = "frame-aware";
   std::string pool = "1GiB", cache = "512MiB", serve_brick, progress_dir, classify, stats_path, range_text;
   std::vector<std::string> compare;
   double azimuth = 30, elevation = 20, distance = 0, zoom = 1, zoom_to = 0, fov = 30, rate = 1, lod_bias = 0,
@@ -111,7 +118,8 @@ int main(int argc, char** argv) {
   app.add_option("--size", size, "WxH (default 1920x1080)");
   app.add_option("--frames", frames, "views in a full turn of azimuth (default 1)");
   app.add_option("--tf", tf_name, "transfer function: preset or file (default grey)");
-  app.add_option("--range", range_text, "LO,HI: stored values the normalized transfer function spans (default: the data's)");
+  app.add_option("--range", range_text,
+                 "LO,HI: stored values the normalized transfer function spans (default: the data's)");
   app.add_option("--mode", mode, "dvr | mip | iso (default dvr)");
   app.add_option("--iso", iso, "isosurface value, physical units (default: mid-range)");
   app.add_flag("--shading", shading, "gradient (Phong) shading; use ghost >= 2 for seam-free gradients");
@@ -123,16 +131,19 @@ int main(int argc, char** argv) {
   app.add_option("--policy", policy, "frame-aware | lru pool eviction (default frame-aware)");
   app.add_option("--missing-capacity", missing_capacity, "entries of the missing-brick set (default 16384)");
   app.add_option("--max-frames", max_frames, "frames per view before giving up (default 500)");
-  app.add_option("--steady-frames", steady_frames, "after each view converges, time this many re-renders with its bricks resident");
+  app.add_option("--steady-frames", steady_frames,
+                 "after each view converges, time this many re-renders with its bricks resident");
   app.add_option("--serve-brick", serve_brick, "serve bricks of this inner size through the rebricker (N or X,Y,Z)");
   app.add_option("--serve-ghost", serve_ghost, "ghost of the served bricks (default: the file's)");
   app.add_option("--cache", cache, "the rebricker's cache of stored bricks (default 512MiB)");
   app.add_option("--component", component, "which component to render (default 0)");
   app.add_option("--progress-frames", progress_dir, "write every intermediate frame into this directory");
-  app.add_option("--classify", classify, "PNG: each pixel by what its ray met (blue skipped, green saturated, red dense)");
+  app.add_option("--classify", classify,
+                 "PNG: each pixel by what its ray met (blue skipped, green saturated, red dense)");
   app.add_option("--stats", stats_path, "JSON: per-frame and overall numbers");
   app.add_flag("--reference", reference, "render the brute-force level-0 ground truth instead");
-  app.add_option("--compare", compare, "A.png [B.png]: PSNR of the rendered image against A, or of A against B")->expected(1, 2);
+  app.add_option("--compare", compare, "A.png [B.png]: PSNR of the rendered image against A, or of A against B")
+      ->expected(1, 2);
   app.add_option("--threads", threads, "worker threads (default: all cores)");
   app.add_flag("-q,--quiet", quiet, "no progress or summary");
   app.add_flag("--json", json, "print the summary as JSON");
@@ -147,10 +158,14 @@ int main(int argc, char** argv) {
   if (compare.size() == 2) return usage("--compare with two images takes no input file");
 
   RenderSettings rs;
-  if (mode == "dvr") rs.mode = RenderMode::kDvr;
-  else if (mode == "mip") rs.mode = RenderMode::kMip;
-  else if (mode == "iso") rs.mode = RenderMode::kIso;
-  else return usage("--mode must be dvr, mip or iso");
+  if (mode == "dvr")
+    rs.mode = RenderMode::kDvr;
+  else if (mode == "mip")
+    rs.mode = RenderMode::kMip;
+  else if (mode == "iso")
+    rs.mode = RenderMode::kIso;
+  else
+    return usage("--mode must be dvr, mip or iso");
   rs.shading = shading;
   if (!(rate > 0 && rate <= 64)) return usage("--rate must be in (0, 64]");
   if (!(std::abs(lod_bias) <= 64)) return usage("--lod-bias must be within ±64");
@@ -160,12 +175,18 @@ int main(int argc, char** argv) {
   rs.early_termination = ert;
   rs.component = component;
   SessionOptions so;
-  if (strategy == "greedy") so.strategy = RequestStrategy::kGreedy;
-  else if (strategy == "global") so.strategy = RequestStrategy::kGlobal;
-  else return usage("--strategy must be greedy or global");
-  if (policy == "frame-aware") so.policy = brickfmt::CachePolicy::kFrameAware;
-  else if (policy == "lru") so.policy = brickfmt::CachePolicy::kLru;
-  else return usage("--policy must be frame-aware or lru");
+  if (strategy == "greedy")
+    so.strategy = RequestStrategy::kGreedy;
+  else if (strategy == "global")
+    so.strategy = RequestStrategy::kGlobal;
+  else
+    return usage("--strategy must be greedy or global");
+  if (policy == "frame-aware")
+    so.policy = brickfmt::CachePolicy::kFrameAware;
+  else if (policy == "lru")
+    so.policy = brickfmt::CachePolicy::kLru;
+  else
+    return usage("--policy must be frame-aware or lru");
   auto pool_bytes = parse_size(pool);
   if (!pool_bytes || *pool_bytes == 0) return usage("--pool must be a size like 512MiB");
   so.pool_bytes = *pool_bytes;
@@ -183,7 +204,8 @@ int main(int argc, char** argv) {
     cam.height = h;
   }
   if (!(fov > 0 && fov < 180)) return usage("--fov must be in (0, 180)");
-  if (!(zoom > 0) || !(distance >= 0) || !(zoom_to >= 0)) return usage("--zoom, --zoom-to and --distance must be positive");
+  if (!(zoom > 0) || !(distance >= 0) || !(zoom_to >= 0))
+    return usage("--zoom, --zoom-to and --distance must be positive");
   cam.azimuth_deg = azimuth;
   cam.elevation_deg = elevation;
   cam.distance = distance;
@@ -253,15 +275,17 @@ int main(int argc, char** argv) {
         if (auto s = write_png(numbered(output, i, frames), image); !s) return fail(s);
       jviews.push_back({{"view", i}, {"ms", ms}, {"rays", c.rays}, {"samples", c.samples}});
       if (!quiet && !json)
-        std::fprintf(stderr, "reference view %u: %.0f ms, %llu rays, %llu samples\n", i, ms,
-                     (unsigned long long)c.rays, (unsigned long long)c.samples);
+        std::fprintf(stderr, "reference view %u: %.0f ms, %llu rays, %llu samples\n", i, ms, (unsigned long long)c.rays,
+                     (unsigned long long)c.samples);
       if (interrupted()) return kExitCancelled;
     }
     if (!compare.empty())
       if (auto s = print_comparison(image, compare[0]); !s) return fail(s);
     if (json) std::cout << nlohmann::json{{"reference", true}, {"views", jviews}}.dump(2) << "\n";
     if (!stats_path.empty())
-      if (auto s = write_file_atomically(stats_path, nlohmann::json{{"reference", true}, {"input", input}, {"views", jviews}}.dump(2) + "\n"); !s)
+      if (auto s = write_file_atomically(
+              stats_path, nlohmann::json{{"reference", true}, {"input", input}, {"views", jviews}}.dump(2) + "\n");
+          !s)
         return fail(s);
     return kExitOk;
   }
@@ -278,8 +302,9 @@ int main(int argc, char** argv) {
   for (std::uint32_t i = 0; i < views.size(); ++i) {
     auto on_frame = [&](std::uint32_t f, const Image& img) -> brickfmt::Status {
       if (interrupted()) return brickfmt::cancelled("interrupted");
-      progress.update(double(i) / views.size(), 0, "view " + std::to_string(i + 1) + "/" + std::to_string(views.size()) +
-                                                        ", frame " + std::to_string(f + 1));
+      progress.update(
+          double(i) / views.size(), 0,
+          "view " + std::to_string(i + 1) + "/" + std::to_string(views.size()) + ", frame " + std::to_string(f + 1));
       if (progress_dir.empty()) return brickfmt::Status::ok();
       char name[64];
       std::snprintf(name, sizeof name, "view%03u-frame%03u.png", i, f);

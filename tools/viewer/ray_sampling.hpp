@@ -96,8 +96,8 @@ struct Accum {
 };
 
 // One sample at t (world point p, level voxel coordinates v). Returns true when the ray is done.
-inline bool take_sample(Accum& acc, const Grid& g, const LevelFrame& lf, const double* v, const V3& eye,
-                        const V3& dir, double t, const TransferFunction& tf, const RenderSettings& s) {
+inline bool take_sample(Accum& acc, const Grid& g, const LevelFrame& lf, const double* v, const V3& eye, const V3& dir,
+                        double t, const TransferFunction& tf, const RenderSettings& s) {
   const float value = trilinear(g, v[0], v[1], v[2]);
   ++acc.samples;
   switch (s.mode) {

@@ -28,8 +28,10 @@ void add(FrameCounters& a, const FrameCounters& b) {
 double box_exit(const V3& eye, const V3& dir, const V3& lo, const V3& hi) {
   double t = kInf;
   for (int a = 0; a < 3; ++a) {
-    if (dir[a] > 0) t = std::min(t, (hi[a] - eye[a]) / dir[a]);
-    else if (dir[a] < 0) t = std::min(t, (lo[a] - eye[a]) / dir[a]);
+    if (dir[a] > 0)
+      t = std::min(t, (hi[a] - eye[a]) / dir[a]);
+    else if (dir[a] < 0)
+      t = std::min(t, (lo[a] - eye[a]) / dir[a]);
   }
   return t;
 }
@@ -111,8 +113,8 @@ std::vector<brickfmt::LevelGeometry> levels_of(const brickfmt::BrickSource& sour
 }
 }  // namespace
 
-GuidedRenderer::GuidedRenderer(const brickfmt::BrickSource& source, const TransferFunction& tf,
-                               const RenderSettings& s, RequestStrategy strategy)
+GuidedRenderer::GuidedRenderer(const brickfmt::BrickSource& source, const TransferFunction& tf, const RenderSettings& s,
+                               RequestStrategy strategy)
     : source_(source),
       tf_(tf),
       settings_(s),
@@ -199,8 +201,12 @@ FrameCounters GuidedRenderer::render_frame(const brickfmt::BrickPool& pool, bric
       const brickfmt::BrickRange range = source_.range(k, pos, comp);
       bool empty = false;
       switch (settings_.mode) {
-        case RenderMode::kDvr: empty = tf_.max_alpha(range.min, range.max) <= 0; break;
-        case RenderMode::kMip: empty = !(range.max > work.acc.mip); break;
+        case RenderMode::kDvr:
+          empty = tf_.max_alpha(range.min, range.max) <= 0;
+          break;
+        case RenderMode::kMip:
+          empty = !(range.max > work.acc.mip);
+          break;
         case RenderMode::kIso: {
           const double iso = static_cast<float>(settings_.iso);  // take_sample compares in float
           empty = !(range.min <= iso && iso <= range.max);
@@ -305,9 +311,9 @@ void GuidedRenderer::classify(Image& out) const {
       c[0] = c[1] = c[2] = 0;
     } else if (a.samples == 0) {  // only empty space: skipped
       c[0] = 0.1f, c[1] = 0.2f, c[2] = 0.8f;
-    } else if (a.saturated) {     // terminated early
+    } else if (a.saturated) {  // terminated early
       c[0] = 0.1f, c[1] = dense, c[2] = 0.1f;
-    } else {                      // sampled to the exit
+    } else {  // sampled to the exit
       c[0] = dense, c[1] = 0.15f, c[2] = 0.1f;
     }
   }

@@ -25,10 +25,10 @@ enum class RequestStrategy {
 
 struct RenderSettings {
   RenderMode mode = RenderMode::kDvr;
-  bool shading = false;          // Phong from central differences (always on for kIso)
-  double iso = 0;                // stored value of the isosurface (kIso)
-  double rate = 1;               // samples per voxel of the level sampled
-  double lod_bias = 0;           // footprint × 2^bias picks the level: > 0 coarser and faster, < 0 finer
+  bool shading = false;  // Phong from central differences (always on for kIso)
+  double iso = 0;        // stored value of the isosurface (kIso)
+  double rate = 1;       // samples per voxel of the level sampled
+  double lod_bias = 0;   // footprint × 2^bias picks the level: > 0 coarser and faster, < 0 finer
   double early_termination = 0.99;
   std::uint32_t component = 0;
 };
@@ -44,11 +44,11 @@ struct Image {
 };
 
 struct FrameCounters {
-  std::uint64_t rays = 0;           // rays marched this frame (finished ones are not re-marched)
+  std::uint64_t rays = 0;  // rays marched this frame (finished ones are not re-marched)
   std::uint64_t samples = 0;
-  std::uint64_t bricks_skipped = 0; // empty under the transfer function
-  std::uint64_t rays_missing = 0;   // rays that lacked a brick at the level they needed
-  std::uint64_t reports = 0;        // insertions into the missing-brick set
+  std::uint64_t bricks_skipped = 0;  // empty under the transfer function
+  std::uint64_t rays_missing = 0;    // rays that lacked a brick at the level they needed
+  std::uint64_t reports = 0;         // insertions into the missing-brick set
   std::uint64_t report_failures = 0;
 };
 
@@ -60,8 +60,8 @@ struct LevelFrame {
   V3 origin{}, spacing{}, inv_spacing{};
   std::array<std::int64_t, 3> dims{}, inner{}, grid{};
   std::int64_t ghost = 0;
-  double step = 1;   // world units between samples
-  float ratio = 1;   // step in level-0 voxels (opacity correction exponent)
+  double step = 1;  // world units between samples
+  float ratio = 1;  // step in level-0 voxels (opacity correction exponent)
 };
 
 // The shared part: world box, per-level frames, and shading/compositing.

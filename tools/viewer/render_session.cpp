@@ -31,7 +31,8 @@ brickfmt::Status RenderSession::init() {
 }
 
 brickfmt::Result<ViewRecord> RenderSession::render_view(
-    const CameraSpec& spec, Image& image, const std::function<brickfmt::Status(std::uint32_t, const Image&)>& on_frame) {
+    const CameraSpec& spec, Image& image,
+    const std::function<brickfmt::Status(std::uint32_t, const Image&)>& on_frame) {
   const VolumeScene& scene = renderer_->scene();
   const Camera camera = make_camera(spec, scene.lo(), scene.hi());
   ViewRecord view;

@@ -52,8 +52,9 @@ class RenderSession {
   brickfmt::Status init();
   // Renders one view until it converges (or max_frames); `image` gets the
   // last frame. `on_frame` sees every frame (for --progress-frames).
-  brickfmt::Result<ViewRecord> render_view(const CameraSpec& spec, Image& image,
-                                           const std::function<brickfmt::Status(std::uint32_t, const Image&)>& on_frame);
+  brickfmt::Result<ViewRecord> render_view(
+      const CameraSpec& spec, Image& image,
+      const std::function<brickfmt::Status(std::uint32_t, const Image&)>& on_frame);
   const std::vector<FrameRecord>& frames() const { return frames_; }
   // What init() paged in: the pinned coarsest level.
   const brickfmt::PageReport& pinned() const { return pinned_; }

@@ -101,7 +101,7 @@ nlohmann::json session_stats_json(const std::string& input, const OpenedVolume& 
                {"bricks_evicted", evicted},
                {"bytes_read", bytes_read},
                {"bytes_decoded", bytes_decoded}};
-  return json{{"input", input}, {"dataset", dataset}, {"settings", settings},
+  return json{{"input", input},  {"dataset", dataset}, {"settings", settings},
               {"views", jviews}, {"frames", frames},   {"overall", overall}};
 }
 

@@ -15,7 +15,8 @@ const char* tf_preset_names() { return "grey, mri, ct-bone, ct-soft, fire"; }
 
 Result<TfSpec> tf_preset(const std::string& name) {
   auto p = [](double x, float r, float g, float b, float a) { return TfPoint{x, {r, g, b, a}}; };
-  if (name == "grey") return TfSpec{TfDomain::kNormalized, {p(0, 0, 0, 0, 0), p(0.05, 0, 0, 0, 0), p(1, 1, 1, 1, 0.12f)}};
+  if (name == "grey")
+    return TfSpec{TfDomain::kNormalized, {p(0, 0, 0, 0, 0), p(0.05, 0, 0, 0, 0), p(1, 1, 1, 1, 0.12f)}};
   if (name == "mri")
     return TfSpec{TfDomain::kNormalized,
                   {p(0, 0, 0, 0, 0), p(0.12, 0.6f, 0.4f, 0.3f, 0), p(0.3, 0.9f, 0.7f, 0.6f, 0.02f),
@@ -44,7 +45,8 @@ Result<TfSpec> finish(TfSpec spec, const std::string& where) {
     for (float c : q.rgba)
       if (!(c >= 0 && c <= 1)) return invalid_argument(where + ": colours and opacities must lie in 0..1");
   }
-  std::stable_sort(spec.points.begin(), spec.points.end(), [](const TfPoint& a, const TfPoint& b) { return a.x < b.x; });
+  std::stable_sort(spec.points.begin(), spec.points.end(),
+                   [](const TfPoint& a, const TfPoint& b) { return a.x < b.x; });
   return spec;
 }
 Result<TfDomain> parse_domain(const std::string& s, const std::string& where) {
@@ -121,8 +123,8 @@ Result<TransferFunction> TransferFunction::create(const TfSpec& spec, double lo,
   const auto& pts = spec.points;
   for (int i = 0; i < kEntries; ++i) {
     const double stored = tf.lo_ + (tf.hi_ - tf.lo_) * i / (kEntries - 1);
-    const double x = spec.domain == TfDomain::kNormalized ? (stored - tf.lo_) / (tf.hi_ - tf.lo_)
-                                                          : stored * slope + intercept;
+    const double x =
+        spec.domain == TfDomain::kNormalized ? (stored - tf.lo_) / (tf.hi_ - tf.lo_) : stored * slope + intercept;
     std::array<float, 4> c{};
     if (x <= pts.front().x) {
       c = pts.front().rgba;

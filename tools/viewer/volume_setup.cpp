@@ -59,7 +59,8 @@ Result<std::unique_ptr<OpenedVolume>> open_volume(const VolumeOpenOptions& o) {
   if (o.serve_inner[0] != 0) {
     v->cache = std::make_unique<brickfmt::BrickCache>(*v->reader, o.cache_bytes, brickfmt::CachePolicy::kFrameAware);
     const std::uint32_t g = o.serve_ghost < 0 ? d.ghost : static_cast<std::uint32_t>(o.serve_ghost);
-    BRICKFMT_ASSIGN_OR_RETURN(brickfmt::RebrickedView view, brickfmt::RebrickedView::create(*v->cache, o.serve_inner, g));
+    BRICKFMT_ASSIGN_OR_RETURN(brickfmt::RebrickedView view,
+                              brickfmt::RebrickedView::create(*v->cache, o.serve_inner, g));
     v->view = std::make_unique<brickfmt::RebrickedView>(std::move(view));
     v->source = brickfmt::make_rebricked_source(*v->view, *v->cache);
   } else {

@@ -28,7 +28,7 @@ enum class ShuffleMode : std::uint8_t {
 };
 
 struct BuildProgress {
-  std::uint64_t slices_done = 0;   // level-0 slices consumed
+  std::uint64_t slices_done = 0;  // level-0 slices consumed
   std::uint64_t slices_total = 0;
   std::uint64_t input_bytes_done = 0;
   std::uint64_t input_bytes_total = 0;
@@ -60,24 +60,24 @@ struct BuildOptions {
   Layout layout = Layout::kHilbert;
   std::uint64_t layout_seed = 0;  // for Layout::kRandom
   DownsampleFilter filter = DownsampleFilter::kMean;
-  std::uint64_t memory_budget = 0;  // bytes; 0 = min(2 GiB, a quarter of physical memory)
-  unsigned threads = 0;             // 0 = all hardware threads
-  bool fsync = false;               // fsync the file before renaming it into place
-  Metadata extra_metadata;          // added to the source's metadata (converter, parameters)
+  std::uint64_t memory_budget = 0;             // bytes; 0 = min(2 GiB, a quarter of physical memory)
+  unsigned threads = 0;                        // 0 = all hardware threads
+  bool fsync = false;                          // fsync the file before renaming it into place
+  Metadata extra_metadata;                     // added to the source's metadata (converter, parameters)
   std::vector<SubBrickShape> sub_brick_stats;  // min/max tables for these small-brick shapes
   BuildProgressCallback progress;
 };
 
 struct BuildReport {
   FileDescription description;
-  std::uint64_t input_bytes = 0;     // level-0 voxels × voxel bytes
-  std::uint64_t payload_bytes = 0;   // all stored brick bytes
+  std::uint64_t input_bytes = 0;    // level-0 voxels × voxel bytes
+  std::uint64_t payload_bytes = 0;  // all stored brick bytes
   std::uint64_t file_bytes = 0;
   std::uint64_t bricks = 0;
   std::uint64_t constant_bricks = 0;
-  std::uint64_t working_bytes = 0;   // the builder's fixed buffers (windows, accumulators, scratch)
+  std::uint64_t working_bytes = 0;  // the builder's fixed buffers (windows, accumulators, scratch)
   std::uint64_t staged_in_memory = 0;
-  std::uint64_t spilled_bytes = 0;   // compressed bytes that went through the spill file
+  std::uint64_t spilled_bytes = 0;  // compressed bytes that went through the spill file
   double seconds = 0;
 };
 
@@ -92,7 +92,6 @@ std::uint64_t default_memory_budget();
 // integer data or with sub_brick_stats), kOutOfMemory
 // (the budget cannot hold the working buffers; the message says how much is
 // needed), kIo, kCorrupt (from the source), kCancelled.
-Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options,
-                               const std::string& output_path);
+Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, const std::string& output_path);
 
 }  // namespace brickfmt

@@ -26,7 +26,12 @@ inline constexpr std::uint16_t kFormatVersionMinor = 2;
 
 // How coarse levels are made. Pinned numeric IDs, written into files.
 enum class DownsampleFilter : std::uint8_t {
-  kMean = 0, kMedian = 1, kMin = 2, kMax = 3, kMode = 4, kNearest = 5,
+  kMean = 0,
+  kMedian = 1,
+  kMin = 2,
+  kMax = 3,
+  kMode = 4,
+  kNearest = 5,
 };
 const char* filter_name(DownsampleFilter f);
 std::optional<DownsampleFilter> parse_filter(std::string_view name);
@@ -38,10 +43,10 @@ std::optional<DownsampleFilter> parse_filter(std::string_view name);
 enum class LossyMethod : std::uint8_t { kZfpAccuracy = 1, kQuantize = 2 };
 struct LossyInfo {
   LossyMethod method = LossyMethod::kZfpAccuracy;
-  std::uint8_t bits = 0;          // kQuantize: 8 or 16; kZfpAccuracy: 0
-  double nominal_bound = 0;       // zfp: the tolerance asked for; quantize: the largest scale/2 of any brick
-  double max_abs_error = 0;       // the largest error of any voxel in the file: a true bound (measured)
-  std::uint64_t lossy_bricks = 0; // bricks stored lossily (the others are exact)
+  std::uint8_t bits = 0;                    // kQuantize: 8 or 16; kZfpAccuracy: 0
+  double nominal_bound = 0;                 // zfp: the tolerance asked for; quantize: the largest scale/2 of any brick
+  double max_abs_error = 0;                 // the largest error of any voxel in the file: a true bound (measured)
+  std::uint64_t lossy_bricks = 0;           // bricks stored lossily (the others are exact)
   std::vector<double> level_max_abs_error;  // per level, the same maximum
 };
 const char* lossy_method_name(LossyMethod m);

@@ -59,8 +59,7 @@ Vec3u brick_grid_for(const Vec3u& dims, const Vec3u& brick_inner);
 Box brick_inner_box(const Vec3u& level_dims, const Vec3u& brick_inner, const Vec3u& pos);
 // Stored box: the inner box grown by `ghost` on every side. It may reach outside
 // the level; those voxels replicate the nearest edge voxel (clamp).
-Vec3u brick_stored_dims(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost,
-                        const Vec3u& pos);
+Vec3u brick_stored_dims(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost, const Vec3u& pos);
 
 // Number of level-0 voxels along one axis under voxel `i` of a level with
 // factor `f` over `n0` level-0 voxels (the last voxel takes what remains).

@@ -28,7 +28,6 @@ class RandomAccessFile {
 
 // Errors: kIo (cannot open or stat; the message carries strerror).
 Result<std::unique_ptr<RandomAccessFile>> open_random_access_file(const std::string& path);
-std::unique_ptr<RandomAccessFile> make_memory_file(std::vector<std::byte> bytes,
-                                                   std::string name = "<memory>");
+std::unique_ptr<RandomAccessFile> make_memory_file(std::vector<std::byte> bytes, std::string name = "<memory>");
 
 }  // namespace brickfmt

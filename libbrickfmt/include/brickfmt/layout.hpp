@@ -37,7 +37,6 @@ std::optional<Layout> parse_layout(std::string_view name);
 // unknown `layout` value. Precondition (the caller validates; no exceptions are thrown by
 // this library's logic): the brick count fits in memory, else std::vector's own
 // std::bad_alloc / std::length_error escapes.
-std::vector<std::uint64_t> make_brick_order(Layout layout, std::array<std::uint64_t, 3> grid,
-                                            std::uint64_t seed = 0);
+std::vector<std::uint64_t> make_brick_order(Layout layout, std::array<std::uint64_t, 3> grid, std::uint64_t seed = 0);
 
 }  // namespace brickfmt

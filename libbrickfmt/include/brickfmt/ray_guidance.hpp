@@ -99,12 +99,12 @@ class MissingBrickSet {
 };
 
 struct PageReport {
-  std::uint64_t requested = 0;      // distinct valid keys asked for
+  std::uint64_t requested = 0;  // distinct valid keys asked for
   std::uint64_t already_resident = 0;
-  std::uint64_t paged = 0;          // bricks loaded
-  std::uint64_t deferred = 0;       // not loaded: the budget was full of bricks that could not go
+  std::uint64_t paged = 0;     // bricks loaded
+  std::uint64_t deferred = 0;  // not loaded: the budget was full of bricks that could not go
   std::uint64_t evicted = 0;
-  std::uint64_t bytes_read = 0;     // stored bytes (from the source's counters)
+  std::uint64_t bytes_read = 0;  // stored bytes (from the source's counters)
   std::uint64_t bytes_decoded = 0;
   std::uint64_t pool_bytes_paged = 0;  // float bytes added to the pool
 };
@@ -126,7 +126,8 @@ class BrickPool {
   const float* lookup(std::size_t k, std::uint64_t index) const noexcept {
     Slot& s = slots_[level_base_[k] + index];
     const float* p = s.data.load(std::memory_order_acquire);
-    if (p && s.last_used.load(std::memory_order_relaxed) != frame_) s.last_used.store(frame_, std::memory_order_relaxed);
+    if (p && s.last_used.load(std::memory_order_relaxed) != frame_)
+      s.last_used.store(frame_, std::memory_order_relaxed);
     return p;
   }
   bool resident(std::size_t k, std::uint64_t index) const noexcept {

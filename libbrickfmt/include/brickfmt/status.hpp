@@ -84,9 +84,9 @@ class [[nodiscard]] Result {
 #define BRICKFMT_CONCAT(a, b) BRICKFMT_CONCAT_INNER(a, b)
 
 // Returns the Status from the enclosing function when it is not ok.
-#define BRICKFMT_RETURN_IF_ERROR(expr)                   \
-  do {                                                   \
-    ::brickfmt::Status brickfmt_status_ = (expr);        \
+#define BRICKFMT_RETURN_IF_ERROR(expr)                      \
+  do {                                                      \
+    ::brickfmt::Status brickfmt_status_ = (expr);           \
     if (!brickfmt_status_.is_ok()) return brickfmt_status_; \
   } while (0)
 

@@ -15,8 +15,16 @@ namespace brickfmt {
 
 // Pinned numeric IDs, written into files: never reorder or reuse.
 enum class VoxelType : std::uint8_t {
-  kU8 = 0, kI8 = 1, kU16 = 2, kI16 = 3, kU32 = 4,
-  kI32 = 5, kU64 = 6, kI64 = 7, kF32 = 8, kF64 = 9,
+  kU8 = 0,
+  kI8 = 1,
+  kU16 = 2,
+  kI16 = 3,
+  kU32 = 4,
+  kI32 = 5,
+  kU64 = 6,
+  kI64 = 7,
+  kF32 = 8,
+  kF64 = 9,
 };
 inline constexpr int kVoxelTypeCount = 10;
 

@@ -26,11 +26,20 @@ template <class T>
 void histogram_row(const T* v, std::uint64_t n, std::uint32_t* h0, std::uint32_t* h1, std::uint64_t* nans) {
   std::uint64_t x = 0;
   for (; x + 1 < n; x += 2) {
-    if (is_nan(v[x])) ++*nans; else ++h0[histogram_bin(v[x])];
-    if (is_nan(v[x + 1])) ++*nans; else ++h1[histogram_bin(v[x + 1])];
+    if (is_nan(v[x]))
+      ++*nans;
+    else
+      ++h0[histogram_bin(v[x])];
+    if (is_nan(v[x + 1]))
+      ++*nans;
+    else
+      ++h1[histogram_bin(v[x + 1])];
   }
   if (x < n) {
-    if (is_nan(v[x])) ++*nans; else ++h0[histogram_bin(v[x])];
+    if (is_nan(v[x]))
+      ++*nans;
+    else
+      ++h0[histogram_bin(v[x])];
   }
 }
 
@@ -50,8 +59,8 @@ void min_max_row(const T* v, std::uint64_t n, T* lo, T* hi) {
 // values such as -0 and +0 the earliest in storage order wins), and the
 // histogram of the inner voxels.
 template <class T>
-void brick_statistics(const T* data, const Vec3u& stored, std::uint32_t comps, std::uint32_t g,
-                      EncodeScratch& scratch, BrickRecord* record) {
+void brick_statistics(const T* data, const Vec3u& stored, std::uint32_t comps, std::uint32_t g, EncodeScratch& scratch,
+                      BrickRecord* record) {
   T lo[4], hi[4];
   for (std::uint32_t c = 0; c < comps; ++c) {
     if constexpr (std::is_floating_point_v<T>) {
@@ -189,8 +198,9 @@ Result<std::span<const std::byte>> compress_lossless(const EncodeSettings& s, st
     shuffle_bytes(input, scratch.shuffled, scalar);
   }
   scratch.compressed.resize(compress_bound(s.codec, bytes));
-  BRICKFMT_ASSIGN_OR_RETURN(std::size_t n, compress(s.codec, shuffle ? std::span<const std::byte>(scratch.shuffled) : input,
-                                                    scratch.compressed));
+  BRICKFMT_ASSIGN_OR_RETURN(
+      std::size_t n,
+      compress(s.codec, shuffle ? std::span<const std::byte>(scratch.shuffled) : input, scratch.compressed));
   if (n >= bytes) return input;
   record->codec = s.codec.id;
   record->codec_level = static_cast<std::int8_t>(s.codec.level);
@@ -243,9 +253,9 @@ Result<std::span<const std::byte>> encode_lossy(const EncodeSettings& s, const V
 
 }  // namespace
 
-Result<std::span<const std::byte>> encode_brick(const EncodeSettings& s, const PlaneRing& ring,
-                                                const Vec3u& level_dims, const Vec3u& pos,
-                                                EncodeScratch& scratch, BrickRecord* record, BrickLoss* loss) {
+Result<std::span<const std::byte>> encode_brick(const EncodeSettings& s, const PlaneRing& ring, const Vec3u& level_dims,
+                                                const Vec3u& pos, EncodeScratch& scratch, BrickRecord* record,
+                                                BrickLoss* loss) {
   const std::size_t scalar = voxel_type_size(s.type);
   const std::size_t vb = scalar * s.components;
   const Vec3u stored = brick_stored_dims(level_dims, s.brick_inner, s.ghost, pos);

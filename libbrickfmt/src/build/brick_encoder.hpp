@@ -51,12 +51,12 @@ struct EncodeScratch {
 // With lossy settings, statistics (min/max, histogram) describe the decoded voxels,
 // and `loss` says what the brick's coding lost. Bricks that are constant, hold a
 // non-finite value, miss zfp's tolerance or do not shrink are stored exactly.
-Result<std::span<const std::byte>> encode_brick(const EncodeSettings& s, const PlaneRing& ring,
-                                                const Vec3u& level_dims, const Vec3u& pos,
-                                                EncodeScratch& scratch, BrickRecord* record, BrickLoss* loss);
+Result<std::span<const std::byte>> encode_brick(const EncodeSettings& s, const PlaneRing& ring, const Vec3u& level_dims,
+                                                const Vec3u& pos, EncodeScratch& scratch, BrickRecord* record,
+                                                BrickLoss* loss);
 
 // Copies the stored box of brick `pos` (inner box ± ghost, clamped) into `out`.
-void gather_brick(const EncodeSettings& s, const PlaneRing& ring, const Vec3u& level_dims,
-                  const Vec3u& pos, std::byte* out);
+void gather_brick(const EncodeSettings& s, const PlaneRing& ring, const Vec3u& level_dims, const Vec3u& pos,
+                  std::byte* out);
 
 }  // namespace brickfmt::detail

@@ -102,10 +102,12 @@ Result<BuildPlan> resolve_build_plan(const VolumeDesc& volume, const BuildOption
                               voxel_type_name(volume.type) + ": use a lossless codec (lz4, zstd, ...) instead");
     }
     if (zfp && o.quantize_bits != 0) {
-      return invalid_argument("quantize and zfp do not combine: quantisation is followed by a lossless codec (e.g. zstd)");
+      return invalid_argument(
+          "quantize and zfp do not combine: quantisation is followed by a lossless codec (e.g. zstd)");
     }
     if (!o.sub_brick_stats.empty()) {
-      return invalid_argument(what + ": sub-brick statistics are not available for lossy files (they would describe "
+      return invalid_argument(what +
+                              ": sub-brick statistics are not available for lossy files (they would describe "
                               "the lossless values); rebricked views compute min/max from the decoded bricks instead");
     }
     BRICKFMT_RETURN_IF_ERROR(resolve_codec_level(d.codec).status());
@@ -124,7 +126,8 @@ Result<BuildPlan> resolve_build_plan(const VolumeDesc& volume, const BuildOption
                                 std::to_string(o.brick_inner[a]));
       }
     }
-    if (std::find(plan.sub_bricks.begin(), plan.sub_bricks.end(), s) == plan.sub_bricks.end()) plan.sub_bricks.push_back(s);
+    if (std::find(plan.sub_bricks.begin(), plan.sub_bricks.end(), s) == plan.sub_bricks.end())
+      plan.sub_bricks.push_back(s);
   }
   for (const LevelGeometry& lv : d.levels) {
     plan.level_first_record.push_back(plan.record_count);
@@ -165,8 +168,8 @@ std::uint64_t estimate_build_memory(const VolumeDesc& volume, const BuildOptions
     records += product(lv.brick_grid);
   }
   const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
-  const std::uint64_t brick = (o.brick_inner[0] + 2 * o.ghost) * (o.brick_inner[1] + 2 * o.ghost) *
-                              (o.brick_inner[2] + 2 * o.ghost) * vb;
+  const std::uint64_t brick =
+      (o.brick_inner[0] + 2 * o.ghost) * (o.brick_inner[1] + 2 * o.ghost) * (o.brick_inner[2] + 2 * o.ghost) * vb;
   // Per thread: raw + shuffled + compressed (≈ raw) + sample; a 64-bit histogram and two
   // 32-bit ones; the codec's own state.
   std::uint64_t codec_state = 0;
@@ -174,7 +177,8 @@ std::uint64_t estimate_build_memory(const VolumeDesc& volume, const BuildOptions
   if (o.codec.id == CodecId::kZstd) {
     codec_state = ZSTD_estimateCCtxSize_usingCParams(ZSTD_getCParams(level, brick, 0));
   } else if (o.codec.id == CodecId::kBzip2) {
-    codec_state = 400000ull * static_cast<std::uint64_t>(std::max(level, 1)) + (1ull << 20);  // bzip2: ~400 kB per 100k block + tables
+    codec_state = 400000ull * static_cast<std::uint64_t>(std::max(level, 1)) +
+                  (1ull << 20);  // bzip2: ~400 kB per 100k block + tables
   } else if (o.codec.id == CodecId::kLz4hc) {
     codec_state = 256 << 10;
   }

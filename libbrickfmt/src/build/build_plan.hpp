@@ -17,7 +17,7 @@ struct BuildPlan {
   std::uint64_t record_count = 0;
   unsigned threads = 1;
   std::uint64_t memory_budget = 0;
-  std::uint64_t working_bytes = 0;  // fixed buffers; staging gets the rest of the budget
+  std::uint64_t working_bytes = 0;        // fixed buffers; staging gets the rest of the budget
   std::vector<SubBrickShape> sub_bricks;  // validated, without duplicates
 };
 

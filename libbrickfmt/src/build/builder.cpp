@@ -50,7 +50,8 @@ Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, 
   if (plan.working_bytes > plan.memory_budget) {
     return out_of_memory("the memory budget of " + mib(plan.memory_budget) + " cannot hold the " +
                          mib(plan.working_bytes) + " of plane windows and buffers this volume needs with " +
-                         std::to_string(plan.desc.brick_inner[2]) + "-voxel bricks along z; raise --memory or use a smaller brick");
+                         std::to_string(plan.desc.brick_inner[2]) +
+                         "-voxel bricks along z; raise --memory or use a smaller brick");
   }
   // Create the output first, so that an unwritable directory fails before any work.
   BRICKFMT_ASSIGN_OR_RETURN(OutputFile out, OutputFile::create(output_path));

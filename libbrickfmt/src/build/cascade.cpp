@@ -5,8 +5,8 @@
 #include <tbb/parallel_for.h>
 
 #include <bit>
-#include <limits>
 #include <cstring>
+#include <limits>
 #include <mutex>
 
 #include "build/downsample_filters.hpp"
@@ -44,7 +44,7 @@ class Cascade {
     PlaneRing ring;
     std::uint64_t next_row = 0;
     std::array<bool, 3> halve_to_next{false, false, false};
-    std::vector<W> pending;  // mean: the next level's plane of footprint sums, being accumulated
+    std::vector<W> pending;                // mean: the next level's plane of footprint sums, being accumulated
     std::vector<std::uint64_t> histogram;  // [component][bin]
     std::vector<std::uint64_t> nan_counts;
     std::vector<SubBrickAccumulator<T>> sub_bricks;  // one per plan.sub_bricks
@@ -52,8 +52,12 @@ class Cascade {
 
  public:
   Cascade(SlabSource& source, const BuildPlan& plan, BrickStager& stager, const BuildProgressCallback& progress)
-      : source_(source), plan_(plan), stager_(stager), progress_(progress),
-        comps_(plan.desc.volume.components), bins_(histogram_bin_count(plan.desc.volume.type)) {
+      : source_(source),
+        plan_(plan),
+        stager_(stager),
+        progress_(progress),
+        comps_(plan.desc.volume.components),
+        bins_(histogram_bin_count(plan.desc.volume.type)) {
     const auto& levels = plan.desc.levels;
     levels_.resize(levels.size());
     for (std::size_t k = 0; k < levels.size(); ++k) {
@@ -216,9 +220,11 @@ class Cascade {
   void accumulate_sums(Level& L, Level& N, std::uint64_t z, const W* wide, bool first) {
     const T* vals = reinterpret_cast<const T*>(L.ring.plane(z));
     if (wide) {
-      accumulate_sums_from(L, N, [wide](std::size_t i) { return wide[i]; }, first);
+      accumulate_sums_from(
+          L, N, [wide](std::size_t i) { return wide[i]; }, first);
     } else {
-      accumulate_sums_from(L, N, [vals](std::size_t i) { return static_cast<W>(vals[i]); }, first);
+      accumulate_sums_from(
+          L, N, [vals](std::size_t i) { return static_cast<W>(vals[i]); }, first);
     }
   }
 

@@ -12,10 +12,10 @@
 namespace brickfmt::detail {
 
 struct CascadeResult {
-  std::vector<BrickRecord> records;                    // plan order: level 0 first, scanline
-  std::vector<std::vector<LevelHistogram>> histograms; // [level][component]
-  std::vector<SubBrickStats> sub_brick_stats;          // one per plan.sub_bricks
-  std::vector<BrickLoss> losses;                       // per record, with lossy settings (else empty)
+  std::vector<BrickRecord> records;                     // plan order: level 0 first, scanline
+  std::vector<std::vector<LevelHistogram>> histograms;  // [level][component]
+  std::vector<SubBrickStats> sub_brick_stats;           // one per plan.sub_bricks
+  std::vector<BrickLoss> losses;                        // per record, with lossy settings (else empty)
 };
 
 Result<CascadeResult> run_cascade(SlabSource& source, const BuildPlan& plan, BrickStager& stager,

@@ -22,8 +22,10 @@ T reduce_children(DownsampleFilter filter, const T* v, int n) {
   }
   if (m == 0) return v[0];
   switch (filter) {
-    case DownsampleFilter::kMin: return from_order_key<T>(*std::min_element(keys, keys + m));
-    case DownsampleFilter::kMax: return from_order_key<T>(*std::max_element(keys, keys + m));
+    case DownsampleFilter::kMin:
+      return from_order_key<T>(*std::min_element(keys, keys + m));
+    case DownsampleFilter::kMax:
+      return from_order_key<T>(*std::max_element(keys, keys + m));
     case DownsampleFilter::kMedian:
       std::sort(keys, keys + m);
       return from_order_key<T>(keys[(m - 1) / 2]);  // lower median: always one of the children
@@ -42,7 +44,8 @@ T reduce_children(DownsampleFilter filter, const T* v, int n) {
       }
       return from_order_key<T>(best);
     }
-    default: return v[0];
+    default:
+      return v[0];
   }
 }
 

@@ -63,7 +63,8 @@ Result<std::uint64_t> assemble_file(OutputFile& out, IndexContents& index, const
   }
   BRICKFMT_RETURN_IF_ERROR(flush_run());
   if (out.position() != sb.file_bytes) {
-    return internal_error("wrote " + std::to_string(out.position()) + " bytes, planned " + std::to_string(sb.file_bytes));
+    return internal_error("wrote " + std::to_string(out.position()) + " bytes, planned " +
+                          std::to_string(sb.file_bytes));
   }
   return sb.file_bytes;
 }

@@ -22,7 +22,12 @@ template <class T>
 class SubBrickAccumulator {
  public:
   SubBrickAccumulator(const Vec3u& dims, const SubBrickShape& shape, std::uint32_t comps, std::vector<BrickMinMax>* out)
-      : dims_(dims), s_(shape.inner), g_(shape.ghost), comps_(comps), out_(out), grid_(brick_grid_for(dims, shape.inner)) {
+      : dims_(dims),
+        s_(shape.inner),
+        g_(shape.ghost),
+        comps_(comps),
+        out_(out),
+        grid_(brick_grid_for(dims, shape.inner)) {
     row_lo_.resize(dims[1] * grid_[0] * comps);
     row_hi_.resize(row_lo_.size());
     plane_lo_.resize(grid_[1] * grid_[0] * comps);
@@ -108,7 +113,8 @@ class SubBrickAccumulator {
   struct Row {
     std::vector<T> lo, hi, first;
   };
-  static constexpr T kInit = std::is_floating_point_v<T> ? std::numeric_limits<T>::infinity() : std::numeric_limits<T>::max();
+  static constexpr T kInit =
+      std::is_floating_point_v<T> ? std::numeric_limits<T>::infinity() : std::numeric_limits<T>::max();
   static constexpr T kInitHi =
       std::is_floating_point_v<T> ? -std::numeric_limits<T>::infinity() : std::numeric_limits<T>::lowest();
 

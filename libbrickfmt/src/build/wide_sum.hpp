@@ -21,14 +21,36 @@ __extension__ typedef __int128 Int128;  // GCC/Clang extension; __extension__ si
 // 32/64-bit integers: __int128 (values < 2^64 × footprints ≤ 2^52 voxels).
 // float32: double. float64: long double (x87 80-bit: 15-bit exponent, so no
 // overflow or underflow for any finite double input).
-template <class T> struct WideOf { using type = Int128; };
-template <> struct WideOf<std::uint8_t> { using type = std::int64_t; };
-template <> struct WideOf<std::int8_t> { using type = std::int64_t; };
-template <> struct WideOf<std::uint16_t> { using type = std::int64_t; };
-template <> struct WideOf<std::int16_t> { using type = std::int64_t; };
-template <> struct WideOf<float> { using type = double; };
-template <> struct WideOf<double> { using type = long double; };
-template <class T> using Wide = typename WideOf<T>::type;
+template <class T>
+struct WideOf {
+  using type = Int128;
+};
+template <>
+struct WideOf<std::uint8_t> {
+  using type = std::int64_t;
+};
+template <>
+struct WideOf<std::int8_t> {
+  using type = std::int64_t;
+};
+template <>
+struct WideOf<std::uint16_t> {
+  using type = std::int64_t;
+};
+template <>
+struct WideOf<std::int16_t> {
+  using type = std::int64_t;
+};
+template <>
+struct WideOf<float> {
+  using type = double;
+};
+template <>
+struct WideOf<double> {
+  using type = long double;
+};
+template <class T>
+using Wide = typename WideOf<T>::type;
 
 // sum / count rounded to nearest, ties to even (integers); IEEE division and
 // one rounding to T (floats).

@@ -7,8 +7,6 @@
 
 namespace brickfmt::detail {
 
-std::uint64_t checksum64(std::span<const std::byte> data) {
-  return XXH3_64bits(data.data(), data.size());
-}
+std::uint64_t checksum64(std::span<const std::byte> data) { return XXH3_64bits(data.data(), data.size()); }
 
 }  // namespace brickfmt::detail

@@ -29,8 +29,7 @@ std::size_t compress_bound(const CodecSpec& spec, std::size_t raw_size);
 // invalid_argument: out.size() < compress_bound, a bad level, or an input larger than the
 // codec can take (lz4: LZ4_MAX_INPUT_SIZE ≈ 1.97 GiB; bzip2: 4 GiB - 1).
 // internal_error: the codec library failed although the arguments were valid.
-Result<std::size_t> compress(const CodecSpec& spec, std::span<const std::byte> in,
-                             std::span<std::byte> out);
+Result<std::size_t> compress(const CodecSpec& spec, std::span<const std::byte> in, std::span<std::byte> out);
 
 // Decodes `in` (untrusted bytes) into exactly out.size() bytes. Never reads or writes
 // outside the two spans. corrupt: a malformed stream (with the codec's error text), or one
@@ -44,7 +43,6 @@ Status decompress(CodecId id, std::span<const std::byte> in, std::span<std::byte
 // Requires in.size() == out.size() and non-overlapping spans.
 void shuffle_bytes(std::span<const std::byte> in, std::span<std::byte> out, std::size_t elem_size);
 // The exact inverse of shuffle_bytes for the same elem_size and size.
-void unshuffle_bytes(std::span<const std::byte> in, std::span<std::byte> out,
-                     std::size_t elem_size);
+void unshuffle_bytes(std::span<const std::byte> in, std::span<std::byte> out, std::size_t elem_size);
 
 }  // namespace brickfmt::detail

@@ -11,18 +11,25 @@ namespace brickfmt {
 namespace {
 
 constexpr const char* kAcceptedForms =
-    "expected one of: none, lz4, lz4hc[:1..12], zstd[:-7..-1 | 1..22], bzip2[:1..9], zfp:accuracy=TOL (lossy, float data, "
+    "expected one of: none, lz4, lz4hc[:1..12], zstd[:-7..-1 | 1..22], bzip2[:1..9], zfp:accuracy=TOL (lossy, float "
+    "data, "
     "TOL > 0)";
 
 // Inclusive level range for a codec; levels outside it (and 0 in text) are rejected.
 bool level_in_range(CodecId id, int level) {
   switch (id) {
-    case CodecId::kNone: return false;
-    case CodecId::kLz4: return level == 1;  // only acceleration 1 is exposed
-    case CodecId::kLz4hc: return level >= 1 && level <= 12;
-    case CodecId::kZstd: return (level >= -7 && level <= -1) || (level >= 1 && level <= 22);
-    case CodecId::kBzip2: return level >= 1 && level <= 9;
-    case CodecId::kZfp: return false;  // zfp takes a tolerance, not a level
+    case CodecId::kNone:
+      return false;
+    case CodecId::kLz4:
+      return level == 1;  // only acceleration 1 is exposed
+    case CodecId::kLz4hc:
+      return level >= 1 && level <= 12;
+    case CodecId::kZstd:
+      return (level >= -7 && level <= -1) || (level >= 1 && level <= 22);
+    case CodecId::kBzip2:
+      return level >= 1 && level <= 9;
+    case CodecId::kZfp:
+      return false;  // zfp takes a tolerance, not a level
   }
   return false;
 }
@@ -31,20 +38,25 @@ bool accuracy_ok(double tol) { return std::isfinite(tol) && tol > 0; }
 
 Status bad_spec(std::string_view text, std::string_view why) {
   return invalid_argument("invalid codec \"" + std::string(text) + "\"" +
-                          (why.empty() ? std::string() : " (" + std::string(why) + ")") + ": " +
-                          kAcceptedForms);
+                          (why.empty() ? std::string() : " (" + std::string(why) + ")") + ": " + kAcceptedForms);
 }
 
 }  // namespace
 
 const char* codec_name(CodecId id) {
   switch (id) {
-    case CodecId::kNone: return "none";
-    case CodecId::kLz4: return "lz4";
-    case CodecId::kLz4hc: return "lz4hc";
-    case CodecId::kZstd: return "zstd";
-    case CodecId::kBzip2: return "bzip2";
-    case CodecId::kZfp: return "zfp";
+    case CodecId::kNone:
+      return "none";
+    case CodecId::kLz4:
+      return "lz4";
+    case CodecId::kLz4hc:
+      return "lz4hc";
+    case CodecId::kZstd:
+      return "zstd";
+    case CodecId::kBzip2:
+      return "bzip2";
+    case CodecId::kZfp:
+      return "zfp";
   }
   return "unknown";
 }
@@ -57,12 +69,18 @@ bool codec_id_from_u8(std::uint8_t id, CodecId* out) {
 
 int default_codec_level(CodecId id) {
   switch (id) {
-    case CodecId::kNone: return 0;
-    case CodecId::kLz4: return 1;
-    case CodecId::kLz4hc: return 9;
-    case CodecId::kZstd: return 3;
-    case CodecId::kBzip2: return 9;
-    case CodecId::kZfp: return 0;
+    case CodecId::kNone:
+      return 0;
+    case CodecId::kLz4:
+      return 1;
+    case CodecId::kLz4hc:
+      return 9;
+    case CodecId::kZstd:
+      return 3;
+    case CodecId::kBzip2:
+      return 9;
+    case CodecId::kZfp:
+      return 0;
   }
   return 0;
 }
@@ -104,8 +122,7 @@ Result<CodecSpec> parse_codec_spec(std::string_view text) {
   int level = 0;
   const char* end = digits.data() + digits.size();
   const auto [ptr, ec] = std::from_chars(digits.data(), end, level);
-  if (digits.empty() || ec != std::errc() || ptr != end)
-    return bad_spec(text, "level is not an integer");
+  if (digits.empty() || ec != std::errc() || ptr != end) return bad_spec(text, "level is not an integer");
   if (!level_in_range(spec.id, level)) return bad_spec(text, "level out of range");
   spec.level = level;
   return spec;
@@ -130,11 +147,11 @@ namespace brickfmt::detail {
 Result<int> resolve_codec_level(const CodecSpec& spec) {
   std::uint8_t raw = static_cast<std::uint8_t>(spec.id);
   CodecId id;
-  if (!codec_id_from_u8(raw, &id))
-    return invalid_argument("unknown codec id " + std::to_string(raw));
+  if (!codec_id_from_u8(raw, &id)) return invalid_argument("unknown codec id " + std::to_string(raw));
   if (spec.id == CodecId::kZfp) {
     if (!accuracy_ok(spec.accuracy)) {
-      return invalid_argument("zfp: the accuracy (tolerance) must be finite and > 0, got " + std::to_string(spec.accuracy));
+      return invalid_argument("zfp: the accuracy (tolerance) must be finite and > 0, got " +
+                              std::to_string(spec.accuracy));
     }
     return 0;
   }

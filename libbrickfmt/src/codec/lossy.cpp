@@ -137,8 +137,10 @@ double error_typed(const T* a, const T* d, std::size_t n) {
 }  // namespace
 
 Status zfp_encode(const BrickShape& b, double tolerance, std::span<const std::byte> raw, std::vector<std::byte>* out) {
-  if (!is_float(b.type)) return invalid_argument(std::string("zfp: voxel type ") + voxel_type_name(b.type) + " is not float32 or float64");
-  if (!std::isfinite(tolerance) || !(tolerance > 0)) return invalid_argument("zfp: the tolerance must be finite and > 0");
+  if (!is_float(b.type))
+    return invalid_argument(std::string("zfp: voxel type ") + voxel_type_name(b.type) + " is not float32 or float64");
+  if (!std::isfinite(tolerance) || !(tolerance > 0))
+    return invalid_argument("zfp: the tolerance must be finite and > 0");
   if (raw.size() != b.raw_bytes()) return invalid_argument("zfp: raw size does not match the brick");
   const std::size_t scalar = voxel_type_size(b.type);
   const std::size_t max_bytes = zfp_max_bytes(b);
@@ -154,7 +156,8 @@ Status zfp_encode(const BrickShape& b, double tolerance, std::span<const std::by
     zfp_stream_set_accuracy(z.get(), tolerance);
     zfp_stream_set_bit_stream(z.get(), s.get());
     zfp_stream_rewind(z.get());
-    if (zfp_write_header(z.get(), f.get(), ZFP_HEADER_FULL) == 0) return internal_error("zfp: cannot write the stream header");
+    if (zfp_write_header(z.get(), f.get(), ZFP_HEADER_FULL) == 0)
+      return internal_error("zfp: cannot write the stream header");
     const std::size_t n = zfp_compress(z.get(), f.get());
     if (n == 0 || n > max_bytes) return internal_error("zfp: compression failed");
     put_u32(out, 4 * std::size_t{c}, static_cast<std::uint32_t>(n));
@@ -165,14 +168,16 @@ Status zfp_encode(const BrickShape& b, double tolerance, std::span<const std::by
 }
 
 Status zfp_decode(const BrickShape& b, std::span<const std::byte> in, std::span<std::byte> out) {
-  if (!is_float(b.type)) return corrupt(std::string("zfp: voxel type ") + voxel_type_name(b.type) + " cannot be zfp-coded");
+  if (!is_float(b.type))
+    return corrupt(std::string("zfp: voxel type ") + voxel_type_name(b.type) + " cannot be zfp-coded");
   if (out.size() != b.raw_bytes()) return invalid_argument("zfp: output size does not match the brick");
   const std::size_t C = b.components;
   if (in.size() < 4 * C) return corrupt("zfp: stored bytes shorter than the stream length table");
   std::uint64_t total = 4 * C;
   for (std::size_t c = 0; c < C; ++c) total += get_u32(in.data() + 4 * c);
   if (total != in.size()) {
-    return corrupt("zfp: stream lengths add up to " + std::to_string(total) + " bytes, stored " + std::to_string(in.size()));
+    return corrupt("zfp: stream lengths add up to " + std::to_string(total) + " bytes, stored " +
+                   std::to_string(in.size()));
   }
   const std::size_t max_bytes = zfp_max_bytes(b);
   if (max_bytes == 0) return out_of_memory("zfp: cannot create a stream");
@@ -201,14 +206,17 @@ Status zfp_decode(const BrickShape& b, std::span<const std::byte> in, std::span<
     if (f->type != zfp_type_of(b.type) || nx != b.dims[0] || ny != b.dims[1] || nz != b.dims[2] || nw != 0) {
       return corrupt(what + "the header's type or extent differs from the brick's");
     }
-    if (zfp_stream_compression_mode(z.get()) != zfp_mode_fixed_accuracy) return corrupt(what + "not in fixed-accuracy mode");
+    if (zfp_stream_compression_mode(z.get()) != zfp_mode_fixed_accuracy)
+      return corrupt(what + "not in fixed-accuracy mode");
     const std::ptrdiff_t sc = static_cast<std::ptrdiff_t>(C);
     zfp_field_set_pointer(f.get(), out.data() + c * scalar);
-    zfp_field_set_stride_3d(f.get(), sc, sc * static_cast<std::ptrdiff_t>(nx), sc * static_cast<std::ptrdiff_t>(nx * ny));
+    zfp_field_set_stride_3d(f.get(), sc, sc * static_cast<std::ptrdiff_t>(nx),
+                            sc * static_cast<std::ptrdiff_t>(nx * ny));
     const std::size_t used = zfp_decompress(z.get(), f.get());
     if (used == 0) return corrupt(what + "decoding failed");
     if (used != len) {
-      return corrupt(what + "the stream codes " + std::to_string(used) + " bytes, its length says " + std::to_string(len));
+      return corrupt(what + "the stream codes " + std::to_string(used) + " bytes, its length says " +
+                     std::to_string(len));
     }
   }
   return Status::ok();
@@ -225,7 +233,8 @@ double quantize(const BrickShape& b, unsigned bits, std::span<const std::byte> r
 }
 
 Status dequantize(const BrickShape& b, unsigned bits, std::span<const std::byte> in, std::span<std::byte> out) {
-  if (!is_float(b.type)) return corrupt(std::string("quantised brick of type ") + voxel_type_name(b.type) + " (float only)");
+  if (!is_float(b.type))
+    return corrupt(std::string("quantised brick of type ") + voxel_type_name(b.type) + " (float only)");
   if ((bits != 8 && bits != 16) || in.size() != quantized_bytes(b, bits) || out.size() != b.raw_bytes()) {
     return corrupt("quantised brick: " + std::to_string(in.size()) + " bytes do not match the brick");
   }
@@ -251,10 +260,11 @@ double measure_error(VoxelType type, std::span<const std::byte> original, std::s
                        original.size() / 4);
   }
   if (type == VoxelType::kF64) {
-    return error_typed(reinterpret_cast<const double*>(original.data()), reinterpret_cast<const double*>(decoded.data()),
-                       original.size() / 8);
+    return error_typed(reinterpret_cast<const double*>(original.data()),
+                       reinterpret_cast<const double*>(decoded.data()), original.size() / 8);
   }
-  return std::memcmp(original.data(), decoded.data(), original.size()) == 0 ? 0.0 : std::numeric_limits<double>::infinity();
+  return std::memcmp(original.data(), decoded.data(), original.size()) == 0 ? 0.0
+                                                                            : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace brickfmt::detail

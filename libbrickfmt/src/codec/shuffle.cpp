@@ -166,8 +166,7 @@ void shuffle_bytes(std::span<const std::byte> in, std::span<std::byte> out, std:
   if (body != in.size()) std::memcpy(dst + body, src + body, in.size() - body);
 }
 
-void unshuffle_bytes(std::span<const std::byte> in, std::span<std::byte> out,
-                     std::size_t elem_size) {
+void unshuffle_bytes(std::span<const std::byte> in, std::span<std::byte> out, std::size_t elem_size) {
   assert(in.size() == out.size());
   const auto* src = reinterpret_cast<const u8*>(in.data());
   auto* dst = reinterpret_cast<u8*>(out.data());

@@ -12,11 +12,10 @@ struct TypeInfo {
   bool is_signed;
 };
 constexpr TypeInfo kTypes[kVoxelTypeCount] = {
-    {"uint8", "u8", 1, false, false},   {"int8", "i8", 1, false, true},
-    {"uint16", "u16", 2, false, false}, {"int16", "i16", 2, false, true},
-    {"uint32", "u32", 4, false, false}, {"int32", "i32", 4, false, true},
-    {"uint64", "u64", 8, false, false}, {"int64", "i64", 8, false, true},
-    {"float32", "f32", 4, true, true},  {"float64", "f64", 8, true, true},
+    {"uint8", "u8", 1, false, false},   {"int8", "i8", 1, false, true},     {"uint16", "u16", 2, false, false},
+    {"int16", "i16", 2, false, true},   {"uint32", "u32", 4, false, false}, {"int32", "i32", 4, false, true},
+    {"uint64", "u64", 8, false, false}, {"int64", "i64", 8, false, true},   {"float32", "f32", 4, true, true},
+    {"float64", "f64", 8, true, true},
 };
 const TypeInfo& info(VoxelType t) { return kTypes[static_cast<int>(t)]; }
 }  // namespace
@@ -60,14 +59,22 @@ const std::string* find_metadata(const Metadata& m, std::string_view key) {
 
 const char* error_code_name(ErrorCode code) {
   switch (code) {
-    case ErrorCode::kOk: return "ok";
-    case ErrorCode::kInvalidArgument: return "invalid argument";
-    case ErrorCode::kIo: return "I/O error";
-    case ErrorCode::kCorrupt: return "corrupt data";
-    case ErrorCode::kUnsupported: return "unsupported";
-    case ErrorCode::kOutOfMemory: return "out of memory";
-    case ErrorCode::kCancelled: return "cancelled";
-    case ErrorCode::kInternal: return "internal error";
+    case ErrorCode::kOk:
+      return "ok";
+    case ErrorCode::kInvalidArgument:
+      return "invalid argument";
+    case ErrorCode::kIo:
+      return "I/O error";
+    case ErrorCode::kCorrupt:
+      return "corrupt data";
+    case ErrorCode::kUnsupported:
+      return "unsupported";
+    case ErrorCode::kOutOfMemory:
+      return "out of memory";
+    case ErrorCode::kCancelled:
+      return "cancelled";
+    case ErrorCode::kInternal:
+      return "internal error";
   }
   return "unknown error";
 }

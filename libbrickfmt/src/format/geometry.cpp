@@ -20,8 +20,7 @@ std::array<bool, 3> axes_to_halve(const Vec3u& dims, const Vec3d& spacing) {
 }
 
 Vec3u brick_grid_for(const Vec3u& dims, const Vec3u& brick_inner) {
-  return {ceil_div(dims[0], brick_inner[0]), ceil_div(dims[1], brick_inner[1]),
-          ceil_div(dims[2], brick_inner[2])};
+  return {ceil_div(dims[0], brick_inner[0]), ceil_div(dims[1], brick_inner[1]), ceil_div(dims[2], brick_inner[2])};
 }
 
 std::vector<LevelGeometry> plan_levels(const Vec3u& dims, const Vec3d& spacing, const Vec3d& origin,
@@ -52,13 +51,12 @@ Status validate_volume_geometry(const Vec3u& dims, const Vec3d& spacing, const V
   static const char* kAxis[3] = {"x", "y", "z"};
   for (int a = 0; a < 3; ++a) {
     if (dims[a] == 0 || dims[a] > kMaxAxisExtent) {
-      return invalid_argument(std::string("volume extent along ") + kAxis[a] + " is " +
-                              std::to_string(dims[a]) + "; it must be 1.." +
-                              std::to_string(kMaxAxisExtent));
+      return invalid_argument(std::string("volume extent along ") + kAxis[a] + " is " + std::to_string(dims[a]) +
+                              "; it must be 1.." + std::to_string(kMaxAxisExtent));
     }
     if (!(spacing[a] > 0.0) || !std::isfinite(spacing[a])) {
-      return invalid_argument(std::string("spacing along ") + kAxis[a] +
-                              " must be positive and finite, got " + std::to_string(spacing[a]));
+      return invalid_argument(std::string("spacing along ") + kAxis[a] + " must be positive and finite, got " +
+                              std::to_string(spacing[a]));
     }
     if (!std::isfinite(origin[a])) {
       return invalid_argument(std::string("origin along ") + kAxis[a] + " must be finite");
@@ -76,19 +74,18 @@ Status validate_volume_geometry(const Vec3u& dims, const Vec3d& spacing, const V
 Status validate_brick_shape(const Vec3u& brick_inner, std::uint32_t ghost) {
   for (int a = 0; a < 3; ++a) {
     if (brick_inner[a] == 0 || brick_inner[a] > kMaxBrickInner) {
-      return invalid_argument("brick inner size must be 1.." + std::to_string(kMaxBrickInner) +
-                              " per axis, got " + std::to_string(brick_inner[a]));
+      return invalid_argument("brick inner size must be 1.." + std::to_string(kMaxBrickInner) + " per axis, got " +
+                              std::to_string(brick_inner[a]));
     }
   }
   if (ghost > kMaxGhost) {
-    return invalid_argument("ghost width must be 0.." + std::to_string(kMaxGhost) + ", got " +
-                            std::to_string(ghost));
+    return invalid_argument("ghost width must be 0.." + std::to_string(kMaxGhost) + ", got " + std::to_string(ghost));
   }
-  const std::uint64_t stored = (brick_inner[0] + 2 * ghost) * (brick_inner[1] + 2 * ghost) *
-                               (brick_inner[2] + 2 * ghost);
+  const std::uint64_t stored =
+      (brick_inner[0] + 2 * ghost) * (brick_inner[1] + 2 * ghost) * (brick_inner[2] + 2 * ghost);
   if (stored > kMaxBrickVoxels) {
-    return invalid_argument("a brick with its ghost shell holds " + std::to_string(stored) +
-                            " voxels; the limit is " + std::to_string(kMaxBrickVoxels));
+    return invalid_argument("a brick with its ghost shell holds " + std::to_string(stored) + " voxels; the limit is " +
+                            std::to_string(kMaxBrickVoxels));
   }
   return Status::ok();
 }
@@ -102,8 +99,7 @@ Box brick_inner_box(const Vec3u& level_dims, const Vec3u& brick_inner, const Vec
   return b;
 }
 
-Vec3u brick_stored_dims(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost,
-                        const Vec3u& pos) {
+Vec3u brick_stored_dims(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost, const Vec3u& pos) {
   const Vec3u inner = brick_inner_box(level_dims, brick_inner, pos).extent();
   return {inner[0] + 2 * ghost, inner[1] + 2 * ghost, inner[2] + 2 * ghost};
 }

@@ -38,8 +38,8 @@ std::string brick_name(std::size_t level, const Vec3u& grid, std::uint64_t local
   const std::uint64_t x = local % grid[0];
   const std::uint64_t y = (local / grid[0]) % grid[1];
   const std::uint64_t z = local / grid[0] / grid[1];
-  return "level " + std::to_string(level) + " brick (" + std::to_string(x) + "," + std::to_string(y) +
-         "," + std::to_string(z) + ")";
+  return "level " + std::to_string(level) + " brick (" + std::to_string(x) + "," + std::to_string(y) + "," +
+         std::to_string(z) + ")";
 }
 
 }  // namespace
@@ -90,9 +90,8 @@ Result<Superblock> decode_superblock(std::span<const std::byte> bytes, std::uint
   r.get(&sb.file_bytes);
   r.get(&stored_checksum);
   if (sb.version_major != kFormatVersionMajor) {
-    return unsupported("format version " + std::to_string(sb.version_major) + "." +
-                       std::to_string(sb.version_minor) + " is not supported (this library reads " +
-                       std::to_string(kFormatVersionMajor) + ".x)");
+    return unsupported("format version " + std::to_string(sb.version_major) + "." + std::to_string(sb.version_minor) +
+                       " is not supported (this library reads " + std::to_string(kFormatVersionMajor) + ".x)");
   }
   if (checksum64(bytes.first(56)) != stored_checksum) {
     return corrupt("superblock checksum mismatch (bytes 0..55 do not match the checksum at byte 56)");
@@ -105,9 +104,9 @@ Result<Superblock> decode_superblock(std::span<const std::byte> bytes, std::uint
   if (sb.index_offset != kSuperblockBytes || sb.index_bytes < kIndexHeaderBytes ||
       sb.index_bytes > file_size - kSuperblockBytes || sb.payload_offset < sb.index_offset + sb.index_bytes ||
       sb.payload_offset > file_size) {
-    return corrupt("superblock offsets are inconsistent: index at " + std::to_string(sb.index_offset) +
-                   " length " + std::to_string(sb.index_bytes) + ", payloads at " +
-                   std::to_string(sb.payload_offset) + ", file " + std::to_string(file_size) + " bytes");
+    return corrupt("superblock offsets are inconsistent: index at " + std::to_string(sb.index_offset) + " length " +
+                   std::to_string(sb.index_bytes) + ", payloads at " + std::to_string(sb.payload_offset) + ", file " +
+                   std::to_string(file_size) + " bytes");
   }
   return sb;
 }
@@ -214,8 +213,7 @@ std::vector<std::byte> encode_index(const IndexContents& index) {
 
 namespace {
 
-Status decode_header(ByteReader& r, FileDescription& d, std::uint32_t* level_count,
-                     std::uint64_t* record_count) {
+Status decode_header(ByteReader& r, FileDescription& d, std::uint32_t* level_count, std::uint64_t* record_count) {
   char magic[4];
   for (char& c : magic) r.get(&c);
   if (std::memcmp(magic, kIndexMagic, 4) != 0) return corrupt("index does not start with \"BIDX\"" + at(0));
@@ -246,25 +244,29 @@ Status decode_header(ByteReader& r, FileDescription& d, std::uint32_t* level_cou
   r.get(record_count);
   if (!r.get(&reserved64)) return corrupt("index shorter than its 128-byte header");
   if (!voxel_type_from_id(type, &v.type)) return corrupt("unknown voxel type id " + std::to_string(type) + at(92));
-  if (components < 1 || components > 4) return corrupt("components must be 1..4, got " + std::to_string(components) + at(93));
+  if (components < 1 || components > 4)
+    return corrupt("components must be 1..4, got " + std::to_string(components) + at(93));
   v.components = components;
   if (layout > 3) return corrupt("unknown layout id " + std::to_string(layout) + at(95));
   d.layout = static_cast<Layout>(layout);
   if (filter > 5) return corrupt("unknown downsampling filter id " + std::to_string(filter) + at(96));
   d.filter = static_cast<DownsampleFilter>(filter);
-  if (!codec_id_from_u8(codec, &d.codec.id)) return unknown_feature(d, "unknown codec id " + std::to_string(codec) + at(97));
+  if (!codec_id_from_u8(codec, &d.codec.id))
+    return unknown_feature(d, "unknown codec id " + std::to_string(codec) + at(97));
   d.codec.level = level;
   if (reserved8 != 0 || reserved64 != 0) return corrupt("reserved index header bytes are not zero");
   if (rec_bytes != record_bytes(components)) {
     return corrupt("brick record size " + std::to_string(rec_bytes) + " does not match " +
-                   std::to_string(record_bytes(components)) + " for " + std::to_string(components) +
-                   " components" + at(100));
+                   std::to_string(record_bytes(components)) + " for " + std::to_string(components) + " components" +
+                   at(100));
   }
   d.ghost = ghost;
-  if (Status s = validate_volume_geometry(v.dims, v.spacing, v.origin); !s) return corrupt("index header: " + s.message());
+  if (Status s = validate_volume_geometry(v.dims, v.spacing, v.origin); !s)
+    return corrupt("index header: " + s.message());
   if (Status s = validate_brick_shape(d.brick_inner, d.ghost); !s) return corrupt("index header: " + s.message());
   if (*level_count < 1 || *level_count > kMaxLevels) {
-    return corrupt("level count " + std::to_string(*level_count) + " is outside 1.." + std::to_string(kMaxLevels) + at(4));
+    return corrupt("level count " + std::to_string(*level_count) + " is outside 1.." + std::to_string(kMaxLevels) +
+                   at(4));
   }
   return Status::ok();
 }
@@ -301,14 +303,16 @@ Status decode_levels(ByteReader& r, std::uint32_t level_count, IndexContents& ou
       }
     }
     if (k > 0 && lv.factors == d.levels[k - 1].factors) return corrupt("level repeats the previous one" + where);
-    if (first != running) return corrupt("first brick record " + std::to_string(first) + " should be " + std::to_string(running) + where);
+    if (first != running)
+      return corrupt("first brick record " + std::to_string(first) + " should be " + std::to_string(running) + where);
     running += product(lv.brick_grid);  // ≤ 2^52 per level, so no overflow over ≤ 192 levels
     d.levels.push_back(lv);
     out.level_first_record.push_back(first);
   }
   if (d.levels[0].factors != Vec3u{1, 1, 1}) return corrupt("level 0 must have factors 1,1,1");
   if (running != record_count) {
-    return corrupt("the levels hold " + std::to_string(running) + " bricks but the header says " + std::to_string(record_count));
+    return corrupt("the levels hold " + std::to_string(running) + " bricks but the header says " +
+                   std::to_string(record_count));
   }
   return Status::ok();
 }
@@ -339,13 +343,14 @@ Status decode_records(ByteReader& r, IndexContents& out, const Superblock& sb, s
     r.get(&b.filters);
     r.get(&b.flags);
     r.get(&reserved);
-    for (std::uint32_t c = 0; c < comps; ++c) for (auto& x : b.min[c].bytes) r.get(&x);
-    for (std::uint32_t c = 0; c < comps; ++c) for (auto& x : b.max[c].bytes) r.get(&x);
-    auto bad = [&](const std::string& what) {
-      return corrupt(brick_name(level, lv.brick_grid, local) + ": " + what);
-    };
+    for (std::uint32_t c = 0; c < comps; ++c)
+      for (auto& x : b.min[c].bytes) r.get(&x);
+    for (std::uint32_t c = 0; c < comps; ++c)
+      for (auto& x : b.max[c].bytes) r.get(&x);
+    auto bad = [&](const std::string& what) { return corrupt(brick_name(level, lv.brick_grid, local) + ": " + what); };
     if (!codec_id_from_u8(codec, &b.codec)) {
-      return unknown_feature(d, brick_name(level, lv.brick_grid, local) + ": unknown codec id " + std::to_string(codec));
+      return unknown_feature(d,
+                             brick_name(level, lv.brick_grid, local) + ": unknown codec id " + std::to_string(codec));
     }
     if ((b.filters & ~kKnownFilters) != 0 || (b.flags & ~kBrickConstant) != 0) {
       return unknown_feature(d, brick_name(level, lv.brick_grid, local) + ": unknown filter or flag bits are set");
@@ -354,10 +359,12 @@ Status decode_records(ByteReader& r, IndexContents& out, const Superblock& sb, s
     const bool quantized = (b.filters & (kFilterQuantize8 | kFilterQuantize16)) != 0;
     if (b.codec == CodecId::kZfp || quantized) {
       // Format 1.2's lossy payloads: float voxels only; zfp takes no filters; one width.
-      if (d.version_minor < 2) return bad("lossy coding (zfp or quantisation) in a file of format 1." + std::to_string(d.version_minor));
+      if (d.version_minor < 2)
+        return bad("lossy coding (zfp or quantisation) in a file of format 1." + std::to_string(d.version_minor));
       if (!voxel_type_is_float(d.volume.type)) return bad("lossy coding of a non-float voxel type");
       if (b.codec == CodecId::kZfp && b.filters != 0) return bad("zfp brick with filter bits set");
-      if ((b.filters & kFilterQuantize8) && (b.filters & kFilterQuantize16)) return bad("both quantisation widths are set");
+      if ((b.filters & kFilterQuantize8) && (b.filters & kFilterQuantize16))
+        return bad("both quantisation widths are set");
       ++*lossy_records;
     }
     for (std::uint32_t c = 0; c < comps; ++c) {
@@ -383,8 +390,8 @@ Status decode_records(ByteReader& r, IndexContents& out, const Superblock& sb, s
                  std::to_string(sb.file_bytes) + ")");
     }
     if (b.codec == CodecId::kNone ? b.stored_bytes != raw : b.stored_bytes > max_stored_bytes(raw)) {
-      return bad("stored length " + std::to_string(b.stored_bytes) + " is impossible for a " +
-                 std::to_string(raw) + "-byte brick");
+      return bad("stored length " + std::to_string(b.stored_bytes) + " is impossible for a " + std::to_string(raw) +
+                 "-byte brick");
     }
   }
   return Status::ok();
@@ -399,7 +406,8 @@ Status decode_sub_brick_stats(std::span<const std::byte> payload, IndexContents&
     return corrupt("sub-brick statistics section too short" + at(at_pos));
   }
   for (int a = 0; a < 3; ++a) {
-    if (inner[a] < 1 || inner[a] > d.brick_inner[a]) return corrupt("sub-brick size is not 1..the stored brick size" + at(at_pos));
+    if (inner[a] < 1 || inner[a] > d.brick_inner[a])
+      return corrupt("sub-brick size is not 1..the stored brick size" + at(at_pos));
     t.inner[a] = inner[a];
   }
   if (t.ghost > kMaxGhost) return corrupt("sub-brick ghost width above 4" + at(at_pos));
@@ -410,11 +418,14 @@ Status decode_sub_brick_stats(std::span<const std::byte> payload, IndexContents&
     if (r.remaining() / rec < n) return corrupt("sub-brick statistics section shorter than its grids" + at(at_pos));
     std::vector<BrickMinMax> level(n);
     for (BrickMinMax& m : level) {
-      for (std::uint32_t c = 0; c < d.volume.components; ++c) for (auto& x : m.min[c].bytes) r.get(&x);
-      for (std::uint32_t c = 0; c < d.volume.components; ++c) for (auto& x : m.max[c].bytes) r.get(&x);
+      for (std::uint32_t c = 0; c < d.volume.components; ++c)
+        for (auto& x : m.min[c].bytes) r.get(&x);
+      for (std::uint32_t c = 0; c < d.volume.components; ++c)
+        for (auto& x : m.max[c].bytes) r.get(&x);
       for (std::uint32_t c = 0; c < d.volume.components; ++c)
         for (std::size_t j = scalar; j < 8; ++j)
-          if (m.min[c].bytes[j] != 0 || m.max[c].bytes[j] != 0) return corrupt("sub-brick min/max padding is not zero" + at(at_pos));
+          if (m.min[c].bytes[j] != 0 || m.max[c].bytes[j] != 0)
+            return corrupt("sub-brick min/max padding is not zero" + at(at_pos));
     }
     t.levels.push_back(std::move(level));
   }
@@ -447,13 +458,15 @@ Status decode_lossy(std::span<const std::byte> payload, IndexContents& out, std:
   for (double& e : l.level_max_abs_error) r.get(&e);
   if (nonzero != 0) return corrupt("lossy-coding section reserved bytes are not zero" + at(at_pos));
   if (method == 1 ? l.bits != 0 : method == 2 ? (l.bits != 8 && l.bits != 16) : true) {
-    return corrupt("lossy-coding section: unknown method " + std::to_string(method) + " / width " + std::to_string(l.bits) + at(at_pos));
+    return corrupt("lossy-coding section: unknown method " + std::to_string(method) + " / width " +
+                   std::to_string(l.bits) + at(at_pos));
   }
   l.method = static_cast<LossyMethod>(method);
   auto bad_bound = [](double v) { return !std::isfinite(v) || v < 0; };
   bool bad = bad_bound(l.nominal_bound) || bad_bound(l.max_abs_error) || (method == 1 && !(l.nominal_bound > 0));
   for (double e : l.level_max_abs_error) bad = bad || bad_bound(e) || e > l.max_abs_error;
-  if (bad) return corrupt("lossy-coding section: a bound is negative, not finite, or above the file's maximum" + at(at_pos));
+  if (bad)
+    return corrupt("lossy-coding section: a bound is negative, not finite, or above the file's maximum" + at(at_pos));
   if (l.method == LossyMethod::kZfpAccuracy) d.codec.accuracy = l.nominal_bound;
   d.lossy = std::move(l);
   return Status::ok();
@@ -462,7 +475,8 @@ Status decode_lossy(std::span<const std::byte> payload, IndexContents& out, std:
 // Format ≥ 1.1: extension sections; unknown tags are skipped (their length is checked).
 Status decode_sections(ByteReader& r, IndexContents& out) {
   std::uint32_t count = 0;
-  if (!r.get(&count) || count > r.remaining() / 16) return corrupt("extension section count is impossible" + at(r.pos()));
+  if (!r.get(&count) || count > r.remaining() / 16)
+    return corrupt("extension section count is impossible" + at(r.pos()));
   for (std::uint32_t i = 0; i < count; ++i) {
     const std::size_t pos = r.pos();
     std::uint32_t tag = 0, reserved = 0;
@@ -488,7 +502,8 @@ Status decode_histograms_and_metadata(ByteReader& r, IndexContents& out) {
     for (LevelHistogram& h : out.histograms[k]) {
       const std::size_t pos = r.pos();
       std::uint32_t n = 0;
-      if (!r.get(&h.first_bin) || !r.get(&n) || !r.get(&h.nan_count)) return corrupt("index truncated in histograms" + at(pos));
+      if (!r.get(&h.first_bin) || !r.get(&n) || !r.get(&h.nan_count))
+        return corrupt("index truncated in histograms" + at(pos));
       if (h.first_bin > bins || n > bins - h.first_bin || r.remaining() / 8 < n) {
         return corrupt("histogram of level " + std::to_string(k) + " has an impossible bin range" + at(pos));
       }
@@ -497,7 +512,8 @@ Status decode_histograms_and_metadata(ByteReader& r, IndexContents& out) {
     }
   }
   std::uint32_t entries = 0;
-  if (!r.get(&entries) || entries > r.remaining() / 8) return corrupt("metadata entry count is impossible" + at(r.pos()));
+  if (!r.get(&entries) || entries > r.remaining() / 8)
+    return corrupt("metadata entry count is impossible" + at(r.pos()));
   for (std::uint32_t i = 0; i < entries; ++i) {
     std::string key, value;
     const std::size_t pos = r.pos();
@@ -507,7 +523,8 @@ Status decode_histograms_and_metadata(ByteReader& r, IndexContents& out) {
     out.desc.volume.metadata.emplace_back(std::move(key), std::move(value));
   }
   if (out.desc.version_minor >= 1) BRICKFMT_RETURN_IF_ERROR(decode_sections(r, out));
-  if (r.remaining() != 0) return corrupt(std::to_string(r.remaining()) + " unexpected bytes after the metadata" + at(r.pos()));
+  if (r.remaining() != 0)
+    return corrupt(std::to_string(r.remaining()) + " unexpected bytes after the metadata" + at(r.pos()));
   return Status::ok();
 }
 

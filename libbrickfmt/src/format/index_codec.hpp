@@ -34,10 +34,10 @@ Result<Superblock> decode_superblock(std::span<const std::byte> bytes, std::uint
 
 struct IndexContents {
   FileDescription desc;
-  std::vector<BrickRecord> records;                    // level 0 first; scanline within a level
-  std::vector<std::uint64_t> level_first_record;       // one per level
-  std::vector<std::vector<LevelHistogram>> histograms; // [level][component]
-  std::vector<SubBrickStats> sub_brick_stats;          // index section 1 (format ≥ 1.1)
+  std::vector<BrickRecord> records;                     // level 0 first; scanline within a level
+  std::vector<std::uint64_t> level_first_record;        // one per level
+  std::vector<std::vector<LevelHistogram>> histograms;  // [level][component]
+  std::vector<SubBrickStats> sub_brick_stats;           // index section 1 (format ≥ 1.1)
 };
 
 // Extension sections after the metadata (format ≥ 1.1): pinned tags.

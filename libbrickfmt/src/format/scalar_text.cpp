@@ -44,20 +44,28 @@ void histogram_bin_range(VoxelType type, std::uint32_t bin, ScalarBits* lo, Scal
 
 const char* filter_name(DownsampleFilter f) {
   switch (f) {
-    case DownsampleFilter::kMean: return "mean";
-    case DownsampleFilter::kMedian: return "median";
-    case DownsampleFilter::kMin: return "min";
-    case DownsampleFilter::kMax: return "max";
-    case DownsampleFilter::kMode: return "mode";
-    case DownsampleFilter::kNearest: return "nearest";
+    case DownsampleFilter::kMean:
+      return "mean";
+    case DownsampleFilter::kMedian:
+      return "median";
+    case DownsampleFilter::kMin:
+      return "min";
+    case DownsampleFilter::kMax:
+      return "max";
+    case DownsampleFilter::kMode:
+      return "mode";
+    case DownsampleFilter::kNearest:
+      return "nearest";
   }
   return "unknown";
 }
 
 const char* lossy_method_name(LossyMethod m) {
   switch (m) {
-    case LossyMethod::kZfpAccuracy: return "zfp-accuracy";
-    case LossyMethod::kQuantize: return "quantize";
+    case LossyMethod::kZfpAccuracy:
+      return "zfp-accuracy";
+    case LossyMethod::kQuantize:
+      return "quantize";
   }
   return "unknown";
 }

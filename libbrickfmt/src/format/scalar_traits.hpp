@@ -13,16 +13,46 @@ namespace brickfmt::detail {
 
 template <class T>
 struct UnsignedOfSize;
-template <> struct UnsignedOfSize<std::uint8_t> { using type = std::uint8_t; };
-template <> struct UnsignedOfSize<std::int8_t> { using type = std::uint8_t; };
-template <> struct UnsignedOfSize<std::uint16_t> { using type = std::uint16_t; };
-template <> struct UnsignedOfSize<std::int16_t> { using type = std::uint16_t; };
-template <> struct UnsignedOfSize<std::uint32_t> { using type = std::uint32_t; };
-template <> struct UnsignedOfSize<std::int32_t> { using type = std::uint32_t; };
-template <> struct UnsignedOfSize<std::uint64_t> { using type = std::uint64_t; };
-template <> struct UnsignedOfSize<std::int64_t> { using type = std::uint64_t; };
-template <> struct UnsignedOfSize<float> { using type = std::uint32_t; };
-template <> struct UnsignedOfSize<double> { using type = std::uint64_t; };
+template <>
+struct UnsignedOfSize<std::uint8_t> {
+  using type = std::uint8_t;
+};
+template <>
+struct UnsignedOfSize<std::int8_t> {
+  using type = std::uint8_t;
+};
+template <>
+struct UnsignedOfSize<std::uint16_t> {
+  using type = std::uint16_t;
+};
+template <>
+struct UnsignedOfSize<std::int16_t> {
+  using type = std::uint16_t;
+};
+template <>
+struct UnsignedOfSize<std::uint32_t> {
+  using type = std::uint32_t;
+};
+template <>
+struct UnsignedOfSize<std::int32_t> {
+  using type = std::uint32_t;
+};
+template <>
+struct UnsignedOfSize<std::uint64_t> {
+  using type = std::uint64_t;
+};
+template <>
+struct UnsignedOfSize<std::int64_t> {
+  using type = std::uint64_t;
+};
+template <>
+struct UnsignedOfSize<float> {
+  using type = std::uint32_t;
+};
+template <>
+struct UnsignedOfSize<double> {
+  using type = std::uint64_t;
+};
 
 // A key whose unsigned order is the value order: -inf < ... < -0 < +0 < ... < +inf < NaN
 // (positive NaNs after +inf, negative NaNs before -inf).
@@ -83,16 +113,26 @@ inline bool is_nan(T v) {
 template <class F>
 decltype(auto) dispatch_voxel_type(VoxelType t, F&& f) {
   switch (t) {
-    case VoxelType::kU8: return f(std::uint8_t{});
-    case VoxelType::kI8: return f(std::int8_t{});
-    case VoxelType::kU16: return f(std::uint16_t{});
-    case VoxelType::kI16: return f(std::int16_t{});
-    case VoxelType::kU32: return f(std::uint32_t{});
-    case VoxelType::kI32: return f(std::int32_t{});
-    case VoxelType::kU64: return f(std::uint64_t{});
-    case VoxelType::kI64: return f(std::int64_t{});
-    case VoxelType::kF32: return f(float{});
-    case VoxelType::kF64: return f(double{});
+    case VoxelType::kU8:
+      return f(std::uint8_t{});
+    case VoxelType::kI8:
+      return f(std::int8_t{});
+    case VoxelType::kU16:
+      return f(std::uint16_t{});
+    case VoxelType::kI16:
+      return f(std::int16_t{});
+    case VoxelType::kU32:
+      return f(std::uint32_t{});
+    case VoxelType::kI32:
+      return f(std::int32_t{});
+    case VoxelType::kU64:
+      return f(std::uint64_t{});
+    case VoxelType::kI64:
+      return f(std::int64_t{});
+    case VoxelType::kF32:
+      return f(float{});
+    case VoxelType::kF64:
+      return f(double{});
   }
   return f(std::uint8_t{});
 }

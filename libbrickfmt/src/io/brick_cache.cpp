@@ -55,11 +55,17 @@ struct BrickCache::Impl {
       const std::uint64_t oldest = order.back();
       if (policy == CachePolicy::kLru || slots.at(oldest).frame != frame) {
         for (auto it = order.rbegin(); it != order.rend(); ++it) {  // least recent first
-          if (*it != keep && !slots.at(*it).loading) { victim = *it; break; }
+          if (*it != keep && !slots.at(*it).loading) {
+            victim = *it;
+            break;
+          }
         }
       } else {
-        for (auto it = order.begin(); it != order.end(); ++it) {    // every brick is in this frame: MRU
-          if (*it != keep && !slots.at(*it).loading) { victim = *it; break; }
+        for (auto it = order.begin(); it != order.end(); ++it) {  // every brick is in this frame: MRU
+          if (*it != keep && !slots.at(*it).loading) {
+            victim = *it;
+            break;
+          }
         }
       }
       if (victim == UINT64_MAX) return;

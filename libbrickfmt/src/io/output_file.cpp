@@ -56,8 +56,12 @@ Result<OutputFile> OutputFile::create(const std::string& target) {
 }
 
 OutputFile::OutputFile(OutputFile&& o) noexcept
-    : target_(std::move(o.target_)), temp_path_(std::move(o.temp_path_)), fd_(o.fd_),
-      position_(o.position_), flushed_(o.flushed_), buffer_(std::move(o.buffer_)) {
+    : target_(std::move(o.target_)),
+      temp_path_(std::move(o.temp_path_)),
+      fd_(o.fd_),
+      position_(o.position_),
+      flushed_(o.flushed_),
+      buffer_(std::move(o.buffer_)) {
   o.fd_ = -1;
   o.temp_path_.clear();
 }

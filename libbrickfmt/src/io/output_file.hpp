@@ -22,7 +22,7 @@ class OutputFile {
   OutputFile& operator=(OutputFile&&) = delete;
   ~OutputFile();  // abandons (deletes) the temporary unless commit() succeeded
 
-  Status write(std::span<const std::byte> bytes);  // appends, buffered
+  Status write(std::span<const std::byte> bytes);                           // appends, buffered
   Status write_at(std::uint64_t offset, std::span<const std::byte> bytes);  // unbuffered, after flush()
   // Appends `length` bytes read from `fd` at `offset` (in-kernel copy when possible).
   Status copy_from(int fd, std::uint64_t offset, std::uint64_t length);

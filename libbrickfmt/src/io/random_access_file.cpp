@@ -17,15 +17,16 @@ class PosixFile final : public RandomAccessFile {
 
   Status read_at(std::uint64_t offset, std::span<std::byte> out) const override {
     if (offset > size_ || out.size() > size_ - offset) {
-      return corrupt(name_ + ": read of " + std::to_string(out.size()) + " bytes at offset " +
-                     std::to_string(offset) + " reaches past the end (" + std::to_string(size_) + " bytes)");
+      return corrupt(name_ + ": read of " + std::to_string(out.size()) + " bytes at offset " + std::to_string(offset) +
+                     " reaches past the end (" + std::to_string(size_) + " bytes)");
     }
     std::size_t done = 0;
     while (done < out.size()) {
       const ssize_t n = ::pread(fd_, out.data() + done, out.size() - done, static_cast<off_t>(offset + done));
       if (n < 0) {
         if (errno == EINTR) continue;
-        return io_error(name_ + ": read at offset " + std::to_string(offset + done) + " failed: " + std::strerror(errno));
+        return io_error(name_ + ": read at offset " + std::to_string(offset + done) +
+                        " failed: " + std::strerror(errno));
       }
       if (n == 0) return corrupt(name_ + ": unexpected end of file at offset " + std::to_string(offset + done));
       done += static_cast<std::size_t>(n);
@@ -46,8 +47,8 @@ class MemoryFile final : public RandomAccessFile {
   MemoryFile(std::vector<std::byte> bytes, std::string name) : bytes_(std::move(bytes)), name_(std::move(name)) {}
   Status read_at(std::uint64_t offset, std::span<std::byte> out) const override {
     if (offset > bytes_.size() || out.size() > bytes_.size() - offset) {
-      return corrupt(name_ + ": read of " + std::to_string(out.size()) + " bytes at offset " +
-                     std::to_string(offset) + " reaches past the end (" + std::to_string(bytes_.size()) + " bytes)");
+      return corrupt(name_ + ": read of " + std::to_string(out.size()) + " bytes at offset " + std::to_string(offset) +
+                     " reaches past the end (" + std::to_string(bytes_.size()) + " bytes)");
     }
     if (!out.empty()) std::memcpy(out.data(), bytes_.data() + offset, out.size());
     return Status::ok();

@@ -65,8 +65,8 @@ std::uint64_t Reader::payload_offset() const { return impl_->superblock.payload_
 
 std::span<const BrickRecord> Reader::bricks(std::size_t k) const {
   const auto& idx = impl_->index;
-  return std::span<const BrickRecord>(idx.records).subspan(idx.level_first_record.at(k),
-                                                            product(idx.desc.levels.at(k).brick_grid));
+  return std::span<const BrickRecord>(idx.records)
+      .subspan(idx.level_first_record.at(k), product(idx.desc.levels.at(k).brick_grid));
 }
 
 const BrickRecord& Reader::brick(std::size_t k, const Vec3u& p) const {
@@ -130,7 +130,8 @@ Status Reader::read_brick(std::size_t k, const Vec3u& pos, std::span<std::byte> 
   const BrickRecord& rec = brick(k, pos);
   if (rec.is_constant()) {
     std::byte voxel[32];
-    for (std::uint32_t c = 0; c < d.volume.components; ++c) std::memcpy(voxel + c * scalar, rec.min[c].bytes.data(), scalar);
+    for (std::uint32_t c = 0; c < d.volume.components; ++c)
+      std::memcpy(voxel + c * scalar, rec.min[c].bytes.data(), scalar);
     for (std::size_t i = 0; i < out.size(); i += vb) std::memcpy(out.data() + i, voxel, vb);
     return Status::ok();
   }
@@ -189,8 +190,11 @@ Status Reader::read_box(std::size_t k, const Box& box, std::span<std::byte> out)
         const std::uint64_t run = (part.hi[0] - part.lo[0]) * vb;
         for (std::uint64_t z = part.lo[2]; z < part.hi[2]; ++z) {
           for (std::uint64_t y = part.lo[1]; y < part.hi[1]; ++y) {
-            const std::byte* src = buf.data() + (((z - inner.lo[2]) * id[1] + (y - inner.lo[1])) * id[0] + (part.lo[0] - inner.lo[0])) * vb;
-            std::byte* dst = out.data() + (((z - box.lo[2]) * ext[1] + (y - box.lo[1])) * ext[0] + (part.lo[0] - box.lo[0])) * vb;
+            const std::byte* src =
+                buf.data() +
+                (((z - inner.lo[2]) * id[1] + (y - inner.lo[1])) * id[0] + (part.lo[0] - inner.lo[0])) * vb;
+            std::byte* dst =
+                out.data() + (((z - box.lo[2]) * ext[1] + (y - box.lo[1])) * ext[0] + (part.lo[0] - box.lo[0])) * vb;
             std::memcpy(dst, src, run);
           }
         }

@@ -195,7 +195,11 @@ Result<RebrickedRecord> RebrickedView::exact_record(std::size_t k, const Vec3u& 
       for (std::size_t i = 0; i < n; ++i) {
         const T x = v[i * comps + c];
         if (detail::is_nan(x)) continue;
-        if (!seen) { lo = hi = x; seen = true; continue; }
+        if (!seen) {
+          lo = hi = x;
+          seen = true;
+          continue;
+        }
         if (x < lo) lo = x;
         if (x > hi) hi = x;
       }
@@ -232,7 +236,8 @@ Status BrickFileSource::read_slab(std::uint64_t z0, std::uint64_t nz, std::span<
         const std::uint64_t run = (in.hi[0] - in.lo[0]) * vb;
         for (std::uint64_t z = za; z < zb; ++z)
           for (std::uint64_t y = in.lo[1]; y < in.hi[1]; ++y) {
-            const std::byte* src = b->data.data() + (((z - in.lo[2] + G) * b->dims[1] + (y - in.lo[1] + G)) * b->dims[0] + G) * vb;
+            const std::byte* src =
+                b->data.data() + (((z - in.lo[2] + G) * b->dims[1] + (y - in.lo[1] + G)) * b->dims[0] + G) * vb;
             std::memcpy(out.data() + (((z - z0) * dims[1] + y) * dims[0] + in.lo[0]) * vb, src, run);
           }
       }

@@ -56,7 +56,8 @@ class StoredSource final : public BrickSource {
     BRICKFMT_RETURN_IF_ERROR(check_component(description(), component));
     const std::size_t bytes = r_.brick_bytes(k, pos, true);
     const VolumeDesc& v = description().volume;
-    if (out.size() * v.voxel_bytes() != bytes) return invalid_argument("read_brick: output size does not match the brick");
+    if (out.size() * v.voxel_bytes() != bytes)
+      return invalid_argument("read_brick: output size does not match the brick");
     thread_local std::vector<std::byte> buf;
     buf.resize(bytes);
     BRICKFMT_RETURN_IF_ERROR(r_.read_brick(k, pos, buf, true));
@@ -92,7 +93,8 @@ class RebrickedSource final : public BrickSource {
     BRICKFMT_RETURN_IF_ERROR(check_component(description(), component));
     const std::size_t bytes = view_.brick_bytes(k, pos, true);
     const VolumeDesc& v = description().volume;
-    if (out.size() * v.voxel_bytes() != bytes) return invalid_argument("read_brick: output size does not match the brick");
+    if (out.size() * v.voxel_bytes() != bytes)
+      return invalid_argument("read_brick: output size does not match the brick");
     thread_local std::vector<std::byte> buf;
     buf.resize(bytes);
     BRICKFMT_RETURN_IF_ERROR(view_.read_brick(k, pos, buf, true));

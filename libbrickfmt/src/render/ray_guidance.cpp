@@ -71,8 +71,7 @@ std::vector<std::uint64_t> MissingBrickSet::drain() {
   return keys;
 }
 
-BrickPool::BrickPool(const BrickSource& source, std::uint32_t component, std::uint64_t budget_bytes,
-                     CachePolicy policy)
+BrickPool::BrickPool(const BrickSource& source, std::uint32_t component, std::uint64_t budget_bytes, CachePolicy policy)
     : source_(source), component_(component), budget_(budget_bytes), policy_(policy) {
   std::uint64_t total = 0;
   for (std::size_t k = 0; k < source.level_count(); ++k) {
@@ -144,12 +143,14 @@ Result<PageReport> BrickPool::page_in(std::span<const std::uint64_t> keys) {
     std::sort(victims.begin(), victims.end(), lru_less);
   } else {
     const auto now = frame_;
-    auto old_end = std::partition(victims.begin(), victims.end(),
-                                  [&](std::uint64_t s) { return slots_[s].last_used.load(std::memory_order_relaxed) != now; });
+    auto old_end = std::partition(victims.begin(), victims.end(), [&](std::uint64_t s) {
+      return slots_[s].last_used.load(std::memory_order_relaxed) != now;
+    });
     std::sort(victims.begin(), old_end, lru_less);
     // Used in this frame: most recently loaded first.
-    std::sort(old_end, victims.end(),
-              [&](std::uint64_t a, std::uint64_t b) { return resident_.at(a).loaded_seq > resident_.at(b).loaded_seq; });
+    std::sort(old_end, victims.end(), [&](std::uint64_t a, std::uint64_t b) {
+      return resident_.at(a).loaded_seq > resident_.at(b).loaded_seq;
+    });
   }
 
   std::size_t next_victim = 0;

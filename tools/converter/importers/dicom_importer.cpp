@@ -246,17 +246,17 @@ class DicomInput final : public VolumeInput {
       return brickfmt::unsupported(where + "Photometric Interpretation '" + o.photometric + "' is unknown to GDCM");
     codec->SetPhotometricInterpretation(pi);
     codec->SetPlanarConfiguration(o.planar == 1 ? 1 : 0);
-    codec->SetPixelFormat(gdcm::PixelFormat(static_cast<unsigned short>(o.samples),
-                                            static_cast<unsigned short>(o.bits_allocated),
-                                            static_cast<unsigned short>(o.bits_stored),
-                                            static_cast<unsigned short>(o.high_bit),
-                                            static_cast<unsigned short>(o.is_signed ? 1 : 0)));
+    codec->SetPixelFormat(
+        gdcm::PixelFormat(static_cast<unsigned short>(o.samples), static_cast<unsigned short>(o.bits_allocated),
+                          static_cast<unsigned short>(o.bits_stored), static_cast<unsigned short>(o.high_bit),
+                          static_cast<unsigned short>(o.is_signed ? 1 : 0)));
     codec->SetNeedOverlayCleanup(false);  // the significant bits are kept by read_frame
     gdcm::SmartPointer<gdcm::SequenceOfFragments> fragments = new gdcm::SequenceOfFragments;
     std::size_t begin = 0;
     for (std::size_t end : fragment_ends_) {
       gdcm::Fragment frag;
-      frag.SetByteValue(reinterpret_cast<const char*>(fragment_.data() + begin), static_cast<gdcm::VL::Type>(end - begin));
+      frag.SetByteValue(reinterpret_cast<const char*>(fragment_.data() + begin),
+                        static_cast<gdcm::VL::Type>(end - begin));
       fragments->AddFragment(frag);
       begin = end;
     }

@@ -208,9 +208,8 @@ Result<SliceStack> order_slices(const std::vector<DicomObject>& objects, const D
 
   // One multi-frame object without frame geometry (secondary capture, cine):
   // its frames in file order, as every viewer shows them.
-  const bool no_positions = std::none_of(frames.begin(), frames.end(), [](const Frame& f) {
-    return f.obj->positions[f.ref.frame].has_value();
-  });
+  const bool no_positions = std::none_of(frames.begin(), frames.end(),
+                                         [](const Frame& f) { return f.obj->positions[f.ref.frame].has_value(); });
   if (s.objects.size() == 1 && (!iop0 || no_positions)) {
     for (const Frame& f : frames) st.slices.push_back(f.ref);
     if (first.positions[0]) st.origin = *first.positions[0];

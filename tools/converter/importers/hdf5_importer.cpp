@@ -111,17 +111,28 @@ std::optional<DataType> map_type(hid_t ftype) {
 
 const char* class_text(H5T_class_t c) {
   switch (c) {
-    case H5T_INTEGER: return "integer";
-    case H5T_FLOAT: return "float";
-    case H5T_STRING: return "string";
-    case H5T_BITFIELD: return "bitfield";
-    case H5T_OPAQUE: return "opaque";
-    case H5T_COMPOUND: return "compound";
-    case H5T_REFERENCE: return "reference";
-    case H5T_ENUM: return "enum";
-    case H5T_VLEN: return "variable-length";
-    case H5T_ARRAY: return "array";
-    default: return "unknown";
+    case H5T_INTEGER:
+      return "integer";
+    case H5T_FLOAT:
+      return "float";
+    case H5T_STRING:
+      return "string";
+    case H5T_BITFIELD:
+      return "bitfield";
+    case H5T_OPAQUE:
+      return "opaque";
+    case H5T_COMPOUND:
+      return "compound";
+    case H5T_REFERENCE:
+      return "reference";
+    case H5T_ENUM:
+      return "enum";
+    case H5T_VLEN:
+      return "variable-length";
+    case H5T_ARRAY:
+      return "array";
+    default:
+      return "unknown";
   }
 }
 
@@ -286,7 +297,8 @@ std::optional<SpacingFound> find_spacing(hid_t file, const std::string& dataset_
         continue;
       }
       SpacingFound s;
-      for (int k = 0; k < 3; ++k) s.xyz[static_cast<std::size_t>(k)] = v->size() == 1 ? (*v)[0] : (*v)[2 - static_cast<std::size_t>(k)];
+      for (int k = 0; k < 3; ++k)
+        s.xyz[static_cast<std::size_t>(k)] = v->size() == 1 ? (*v)[0] : (*v)[2 - static_cast<std::size_t>(k)];
       s.source = std::string(name) + " on " + owners[i] + " (" + format_doubles(*v) + ", order z y x)";
       s.micrometres = std::string_view(name) == "element_size_um";
       return s;
@@ -388,11 +400,10 @@ OpenResult open_hdf5(const std::string& path, const ImportOptions& options) {
       if (e.numeric && e.dims.size() == 3) candidates.push_back(&e);
     }
     if (candidates.size() != 1) {
-      if (vrc < 0 && candidates.empty())
-        return brickfmt::corrupt(where + "cannot list the datasets: " + visit_error);
+      if (vrc < 0 && candidates.empty()) return brickfmt::corrupt(where + "cannot list the datasets: " + visit_error);
       if (candidates.empty())
-        return brickfmt::unsupported(where + "no 3-D integer or float dataset (datasets: " +
-                                     list_datasets(visit.found) + ")");
+        return brickfmt::unsupported(where +
+                                     "no 3-D integer or float dataset (datasets: " + list_datasets(visit.found) + ")");
       std::string names;
       for (const auto* e : candidates) names += (names.empty() ? "" : ", ") + describe(*e);
       return brickfmt::invalid_argument(where + std::to_string(candidates.size()) +
@@ -409,8 +420,8 @@ OpenResult open_hdf5(const std::string& path, const ImportOptions& options) {
                                       ")");
   }
   if (H5Iget_type(obj.get()) != H5I_DATASET)
-    return brickfmt::invalid_argument(where + "'" + dpath + "' is a group, not a dataset (datasets: " +
-                                      list_datasets(visit.found) + ")");
+    return brickfmt::invalid_argument(where + "'" + dpath +
+                                      "' is a group, not a dataset (datasets: " + list_datasets(visit.found) + ")");
   obj = Hid();
   Hid dset(H5Dopen2(file.get(), dpath.c_str(), H5P_DEFAULT), H5Dclose);
   if (!dset.valid()) return brickfmt::corrupt(where + "cannot open dataset '" + dpath + "': " + hdf5_error());
@@ -487,8 +498,8 @@ OpenResult open_hdf5(const std::string& path, const ImportOptions& options) {
       std::size_t nelmts = 8;
       std::array<unsigned, 8> cd{};
       char name[256] = {};
-      const H5Z_filter_t id = H5Pget_filter2(dcpl.get(), static_cast<unsigned>(i), &flags, &nelmts, cd.data(),
-                                             sizeof name, name, &config);
+      const H5Z_filter_t id =
+          H5Pget_filter2(dcpl.get(), static_cast<unsigned>(i), &flags, &nelmts, cd.data(), sizeof name, name, &config);
       if (id < 0) continue;
       std::string label = name[0] ? name : "filter " + std::to_string(id);
       if (id == H5Z_FILTER_DEFLATE && nelmts >= 1) label = "deflate(" + std::to_string(cd[0]) + ")";
@@ -525,8 +536,8 @@ OpenResult open_hdf5(const std::string& path, const ImportOptions& options) {
   if (chunk_z > 1 && block % chunk_z != 0)
     warnings.push_back(dwhere + "chunks " + std::to_string(chunk_z) +
                        " slices deep are too large to read whole; each is decompressed more than once");
-  return std::unique_ptr<VolumeInput>(new Hdf5Input(std::move(desc), std::move(file), std::move(dset), dt->memory,
-                                                    block, std::move(warnings), path));
+  return std::unique_ptr<VolumeInput>(
+      new Hdf5Input(std::move(desc), std::move(file), std::move(dset), dt->memory, block, std::move(warnings), path));
 }
 
 }  // namespace brickconv

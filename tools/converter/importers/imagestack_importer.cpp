@@ -44,8 +44,8 @@ constexpr std::size_t kMaxMetadataText = 4096;
 // reads that are images (not DICOM, which has its own importer, not Radiance
 // .hdr, which NIfTI/Analyze also uses, not camera raw or movies).
 constexpr std::array<std::string_view, 27> kImageExtensions{
-    ".tif", ".tiff", ".png", ".jpg", ".jpeg", ".jpe", ".bmp", ".dib", ".gif", ".tga", ".webp", ".exr", ".jp2", ".j2k",
-    ".pgm", ".ppm", ".pbm", ".pnm", ".pfm", ".sgi", ".rgb", ".bw", ".psd", ".dpx", ".cin", ".fits", ".dds"};
+    ".tif", ".tiff", ".png", ".jpg", ".jpeg", ".jpe", ".bmp", ".dib", ".gif", ".tga", ".webp", ".exr",  ".jp2", ".j2k",
+    ".pgm", ".ppm",  ".pbm", ".pnm", ".pfm",  ".sgi", ".rgb", ".bw",  ".psd", ".dpx", ".cin",  ".fits", ".dds"};
 
 bool has_image_extension(const std::string& path) {
   for (auto e : kImageExtensions) {
@@ -69,11 +69,12 @@ bool exists(const std::string& p) {
 // OIIO plugin for a file, by extension or by signature; "" = let OIIO search.
 std::string plugin_for(const std::string& path, std::string_view head) {
   static constexpr std::array<std::pair<std::string_view, std::string_view>, 27> kByExt{{
-      {".tif", "tiff"},  {".tiff", "tiff"}, {".png", "png"},   {".jpg", "jpeg"}, {".jpeg", "jpeg"},  {".jpe", "jpeg"},
-      {".bmp", "bmp"},   {".dib", "bmp"},   {".gif", "gif"},   {".tga", "targa"}, {".webp", "webp"}, {".exr", "openexr"},
-      {".jp2", "jpeg2000"}, {".j2k", "jpeg2000"}, {".pgm", "pnm"}, {".ppm", "pnm"}, {".pbm", "pnm"}, {".pnm", "pnm"},
-      {".pfm", "pnm"},   {".sgi", "sgi"},   {".rgb", "sgi"},   {".bw", "sgi"},   {".psd", "psd"},    {".dpx", "dpx"},
-      {".cin", "cineon"}, {".fits", "fits"}, {".dds", "dds"},
+      {".tif", "tiff"},  {".tiff", "tiff"},   {".png", "png"},      {".jpg", "jpeg"},     {".jpeg", "jpeg"},
+      {".jpe", "jpeg"},  {".bmp", "bmp"},     {".dib", "bmp"},      {".gif", "gif"},      {".tga", "targa"},
+      {".webp", "webp"}, {".exr", "openexr"}, {".jp2", "jpeg2000"}, {".j2k", "jpeg2000"}, {".pgm", "pnm"},
+      {".ppm", "pnm"},   {".pbm", "pnm"},     {".pnm", "pnm"},      {".pfm", "pnm"},      {".sgi", "sgi"},
+      {".rgb", "sgi"},   {".bw", "sgi"},      {".psd", "psd"},      {".dpx", "dpx"},      {".cin", "cineon"},
+      {".fits", "fits"}, {".dds", "dds"},
   }};
   for (const auto& [ext, plugin] : kByExt) {
     if (ends_with_ci(path, ext)) return std::string(plugin);
@@ -217,33 +218,54 @@ brickfmt::Result<std::unique_ptr<OIIO::ImageInput>> open_image(const std::string
 
 std::optional<VoxelType> map_type(OIIO::TypeDesc t) {
   switch (t.basetype) {
-    case OIIO::TypeDesc::UINT8: return VoxelType::kU8;
-    case OIIO::TypeDesc::INT8: return VoxelType::kI8;
-    case OIIO::TypeDesc::UINT16: return VoxelType::kU16;
-    case OIIO::TypeDesc::INT16: return VoxelType::kI16;
-    case OIIO::TypeDesc::UINT32: return VoxelType::kU32;
-    case OIIO::TypeDesc::INT32: return VoxelType::kI32;
-    case OIIO::TypeDesc::UINT64: return VoxelType::kU64;
-    case OIIO::TypeDesc::INT64: return VoxelType::kI64;
+    case OIIO::TypeDesc::UINT8:
+      return VoxelType::kU8;
+    case OIIO::TypeDesc::INT8:
+      return VoxelType::kI8;
+    case OIIO::TypeDesc::UINT16:
+      return VoxelType::kU16;
+    case OIIO::TypeDesc::INT16:
+      return VoxelType::kI16;
+    case OIIO::TypeDesc::UINT32:
+      return VoxelType::kU32;
+    case OIIO::TypeDesc::INT32:
+      return VoxelType::kI32;
+    case OIIO::TypeDesc::UINT64:
+      return VoxelType::kU64;
+    case OIIO::TypeDesc::INT64:
+      return VoxelType::kI64;
     case OIIO::TypeDesc::HALF:
-    case OIIO::TypeDesc::FLOAT: return VoxelType::kF32;
-    case OIIO::TypeDesc::DOUBLE: return VoxelType::kF64;
-    default: return std::nullopt;
+    case OIIO::TypeDesc::FLOAT:
+      return VoxelType::kF32;
+    case OIIO::TypeDesc::DOUBLE:
+      return VoxelType::kF64;
+    default:
+      return std::nullopt;
   }
 }
 
 OIIO::TypeDesc oiio_type(VoxelType t) {
   switch (t) {
-    case VoxelType::kU8: return OIIO::TypeDesc::UINT8;
-    case VoxelType::kI8: return OIIO::TypeDesc::INT8;
-    case VoxelType::kU16: return OIIO::TypeDesc::UINT16;
-    case VoxelType::kI16: return OIIO::TypeDesc::INT16;
-    case VoxelType::kU32: return OIIO::TypeDesc::UINT32;
-    case VoxelType::kI32: return OIIO::TypeDesc::INT32;
-    case VoxelType::kU64: return OIIO::TypeDesc::UINT64;
-    case VoxelType::kI64: return OIIO::TypeDesc::INT64;
-    case VoxelType::kF32: return OIIO::TypeDesc::FLOAT;
-    case VoxelType::kF64: return OIIO::TypeDesc::DOUBLE;
+    case VoxelType::kU8:
+      return OIIO::TypeDesc::UINT8;
+    case VoxelType::kI8:
+      return OIIO::TypeDesc::INT8;
+    case VoxelType::kU16:
+      return OIIO::TypeDesc::UINT16;
+    case VoxelType::kI16:
+      return OIIO::TypeDesc::INT16;
+    case VoxelType::kU32:
+      return OIIO::TypeDesc::UINT32;
+    case VoxelType::kI32:
+      return OIIO::TypeDesc::INT32;
+    case VoxelType::kU64:
+      return OIIO::TypeDesc::UINT64;
+    case VoxelType::kI64:
+      return OIIO::TypeDesc::INT64;
+    case VoxelType::kF32:
+      return OIIO::TypeDesc::FLOAT;
+    case VoxelType::kF64:
+      return OIIO::TypeDesc::DOUBLE;
   }
   return OIIO::TypeDesc::UNKNOWN;
 }
@@ -309,7 +331,8 @@ class ImageStackInput final : public VolumeInput {
     }
     // The file may have changed since open(): check the shape again before writing into out.
     if (!in_->seek_subimage(s.subimage, 0))
-      return brickfmt::corrupt("image '" + path + "': page " + std::to_string(s.subimage) + ": " + oiio_error(in_.get()));
+      return brickfmt::corrupt("image '" + path + "': page " + std::to_string(s.subimage) + ": " +
+                               oiio_error(in_.get()));
     const OIIO::ImageSpec& spec = in_->spec();
     if (static_cast<std::uint64_t>(spec.width) != desc_.dims[0] ||
         static_cast<std::uint64_t>(spec.height) != desc_.dims[1] || spec.depth != 1 ||
@@ -356,7 +379,8 @@ void apply_imagej_geometry(const OIIO::ImageSpec& spec, brickfmt::VolumeDesc& de
   if (z && *z > 0) desc.spacing[2] = *z;
   brickfmt::set_metadata(desc.metadata, "spacing_source", "ImageJ description and TIFF resolution");
   const std::string u = to_lower(unit);
-  if (u == "micron" || u == "um" || u == "\xc2\xb5m" || u == "\\u00b5m") brickfmt::set_metadata(desc.metadata, "spatial_units", "um");
+  if (u == "micron" || u == "um" || u == "\xc2\xb5m" || u == "\\u00b5m")
+    brickfmt::set_metadata(desc.metadata, "spatial_units", "um");
   if (u == "mm") brickfmt::set_metadata(desc.metadata, "spatial_units", "mm");
   if (!unit.empty()) brickfmt::set_metadata(desc.metadata, "image.imagej_unit", unit);
 }
@@ -481,8 +505,9 @@ OpenResult open_imagestack(const std::string& path, const ImportOptions& options
     const OIIO::TypeDesc t = p.type();
     if (p.nvalues() > 16 || t.arraylen > 16) continue;  // ICC profiles, EXIF blobs, thumbnails
     if (t.basetype == OIIO::TypeDesc::STRING || t.basetype == OIIO::TypeDesc::FLOAT ||
-        t.basetype == OIIO::TypeDesc::INT || t.basetype == OIIO::TypeDesc::UINT || t.basetype == OIIO::TypeDesc::DOUBLE ||
-        t.basetype == OIIO::TypeDesc::INT16 || t.basetype == OIIO::TypeDesc::UINT16)
+        t.basetype == OIIO::TypeDesc::INT || t.basetype == OIIO::TypeDesc::UINT ||
+        t.basetype == OIIO::TypeDesc::DOUBLE || t.basetype == OIIO::TypeDesc::INT16 ||
+        t.basetype == OIIO::TypeDesc::UINT16)
       set("image.attr." + p.name().string(), clip(p.get_string(16)));
   }
   apply_imagej_geometry(first_spec, desc);

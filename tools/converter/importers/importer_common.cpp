@@ -180,8 +180,7 @@ Result<std::vector<std::string>> expand_file_pattern(const std::string& header_p
   // Bounded first so that last - first cannot overflow.
   constexpr std::int64_t kLimit = std::int64_t{1} << 40;
   auto beyond = [&](std::int64_t v) { return v < -kLimit || v > kLimit; };  // no std::abs: INT64_MIN
-  if (beyond(first) || beyond(last) || beyond(step))
-    return brickfmt::corrupt(where + "range values beyond +-2^40");
+  if (beyond(first) || beyond(last) || beyond(step)) return brickfmt::corrupt(where + "range values beyond +-2^40");
   if (step == 0 || (step > 0 && last < first) || (step < 0 && last > first))
     return brickfmt::corrupt(where + "range " + std::to_string(first) + " to " + std::to_string(last) + " step " +
                              std::to_string(step) + " names no files");

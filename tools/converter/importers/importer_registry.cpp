@@ -51,8 +51,8 @@ OpenResult open_guarded(const ImporterInfo& info, const std::string& path, const
     return brickfmt::invalid_argument("several inputs given ('" + path + "', '" + options.more_inputs[0] +
                                       "', ...) but " + std::string(info.name) + " reads one");
   if ((options.variable || options.dataset || options.time_index) && info.name != "netcdf" && info.name != "hdf5")
-    return brickfmt::invalid_argument("--variable, --dataset and --time apply to netCDF and HDF5 input, but '" +
-                                      path + "' is read as " + std::string(info.name));
+    return brickfmt::invalid_argument("--variable, --dataset and --time apply to netCDF and HDF5 input, but '" + path +
+                                      "' is read as " + std::string(info.name));
   try {
     return info.open(path, options);
   } catch (const std::bad_alloc&) {
@@ -86,10 +86,11 @@ OpenResult open_volume(const std::string& path, std::string_view format, const I
       return open_guarded(info, path, options);
   }
   if (options.dims || options.type) return open_guarded(importer_named("raw"), path, options);
-  return brickfmt::unsupported("'" + path +
-                               "': format not recognised (tried nrrd, metaimage, nifti, netcdf, hdf5, dicom, imagestack); for headerless data "
-                               "give --dims X,Y,Z --type T, or name the format with --format (" +
-                               known_names() + ")");
+  return brickfmt::unsupported(
+      "'" + path +
+      "': format not recognised (tried nrrd, metaimage, nifti, netcdf, hdf5, dicom, imagestack); for headerless data "
+      "give --dims X,Y,Z --type T, or name the format with --format (" +
+      known_names() + ")");
 }
 
 }  // namespace brickconv

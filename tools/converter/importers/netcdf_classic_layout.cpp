@@ -19,21 +19,33 @@
 namespace brickconv::detail {
 namespace {
 
-constexpr std::uint64_t kMaxName = 256;     // NC_MAX_NAME
-constexpr std::uint64_t kMaxVarDims = 1024; // NC_MAX_VAR_DIMS
-constexpr std::uint64_t kMinItemBytes = 12; // the smallest dimension, attribute or variable entry
+constexpr std::uint64_t kMaxName = 256;      // NC_MAX_NAME
+constexpr std::uint64_t kMaxVarDims = 1024;  // NC_MAX_VAR_DIMS
+constexpr std::uint64_t kMinItemBytes = 12;  // the smallest dimension, attribute or variable entry
 
 std::uint64_t nc_type_size(std::uint64_t t, bool cdf5) {
   switch (t) {
-    case 1: case 2: return 1;             // byte, char
-    case 3: return 2;                     // short
-    case 4: case 5: return 4;             // int, float
-    case 6: return 8;                     // double
-    case 7: return cdf5 ? 1 : 0;          // ubyte
-    case 8: return cdf5 ? 2 : 0;          // ushort
-    case 9: return cdf5 ? 4 : 0;          // uint
-    case 10: case 11: return cdf5 ? 8 : 0;  // int64, uint64
-    default: return 0;
+    case 1:
+    case 2:
+      return 1;  // byte, char
+    case 3:
+      return 2;  // short
+    case 4:
+    case 5:
+      return 4;  // int, float
+    case 6:
+      return 8;  // double
+    case 7:
+      return cdf5 ? 1 : 0;  // ubyte
+    case 8:
+      return cdf5 ? 2 : 0;  // ushort
+    case 9:
+      return cdf5 ? 4 : 0;  // uint
+    case 10:
+    case 11:
+      return cdf5 ? 8 : 0;  // int64, uint64
+    default:
+      return 0;
   }
 }
 
@@ -252,7 +264,8 @@ brickfmt::Result<ClassicLayout> check_classic_header(const std::string& path) {
   const auto record_vars = std::count_if(vars.begin(), vars.end(), [](const VarLayout& x) { return x.record; });
   std::uint64_t record_size = 0;
   for (const auto& x : vars) {
-    if (x.record) record_size = add_sat(record_size, record_vars == 1 ? var_bytes(x) : add_sat(var_bytes(x), 3) / 4 * 4);
+    if (x.record)
+      record_size = add_sat(record_size, record_vars == 1 ? var_bytes(x) : add_sat(var_bytes(x), 3) / 4 * 4);
   }
   for (const auto& v : vars) {
     const std::uint64_t bytes = var_bytes(v);

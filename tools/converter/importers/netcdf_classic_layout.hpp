@@ -17,7 +17,7 @@
 namespace brickconv::detail {
 
 struct ClassicLayout {
-  bool checked = false;                // false: header beyond what is checked (over 16 MiB)
+  bool checked = false;  // false: header beyond what is checked (over 16 MiB)
   std::uint64_t file_size = 0;
   std::vector<std::uint64_t> var_end;  // per variable (header order = varid): one past its last byte
 };

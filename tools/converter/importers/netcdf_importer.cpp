@@ -70,35 +70,59 @@ bool is_numeric(nc_type t) { return t >= NC_BYTE && t <= NC_UINT64 && t != NC_CH
 
 const char* nc_type_text(nc_type t) {
   switch (t) {
-    case NC_BYTE: return "byte";
-    case NC_CHAR: return "char";
-    case NC_SHORT: return "short";
-    case NC_INT: return "int";
-    case NC_FLOAT: return "float";
-    case NC_DOUBLE: return "double";
-    case NC_UBYTE: return "ubyte";
-    case NC_USHORT: return "ushort";
-    case NC_UINT: return "uint";
-    case NC_INT64: return "int64";
-    case NC_UINT64: return "uint64";
-    case NC_STRING: return "string";
-    default: return "user-defined";
+    case NC_BYTE:
+      return "byte";
+    case NC_CHAR:
+      return "char";
+    case NC_SHORT:
+      return "short";
+    case NC_INT:
+      return "int";
+    case NC_FLOAT:
+      return "float";
+    case NC_DOUBLE:
+      return "double";
+    case NC_UBYTE:
+      return "ubyte";
+    case NC_USHORT:
+      return "ushort";
+    case NC_UINT:
+      return "uint";
+    case NC_INT64:
+      return "int64";
+    case NC_UINT64:
+      return "uint64";
+    case NC_STRING:
+      return "string";
+    default:
+      return "user-defined";
   }
 }
 
 std::optional<VoxelType> map_type(nc_type t, bool as_unsigned) {
   switch (t) {
-    case NC_BYTE: return as_unsigned ? VoxelType::kU8 : VoxelType::kI8;
-    case NC_UBYTE: return VoxelType::kU8;
-    case NC_SHORT: return as_unsigned ? VoxelType::kU16 : VoxelType::kI16;
-    case NC_USHORT: return VoxelType::kU16;
-    case NC_INT: return as_unsigned ? VoxelType::kU32 : VoxelType::kI32;
-    case NC_UINT: return VoxelType::kU32;
-    case NC_INT64: return as_unsigned ? VoxelType::kU64 : VoxelType::kI64;
-    case NC_UINT64: return VoxelType::kU64;
-    case NC_FLOAT: return VoxelType::kF32;
-    case NC_DOUBLE: return VoxelType::kF64;
-    default: return std::nullopt;
+    case NC_BYTE:
+      return as_unsigned ? VoxelType::kU8 : VoxelType::kI8;
+    case NC_UBYTE:
+      return VoxelType::kU8;
+    case NC_SHORT:
+      return as_unsigned ? VoxelType::kU16 : VoxelType::kI16;
+    case NC_USHORT:
+      return VoxelType::kU16;
+    case NC_INT:
+      return as_unsigned ? VoxelType::kU32 : VoxelType::kI32;
+    case NC_UINT:
+      return VoxelType::kU32;
+    case NC_INT64:
+      return as_unsigned ? VoxelType::kU64 : VoxelType::kI64;
+    case NC_UINT64:
+      return VoxelType::kU64;
+    case NC_FLOAT:
+      return VoxelType::kF32;
+    case NC_DOUBLE:
+      return VoxelType::kF64;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -272,11 +296,11 @@ char axis_of(int g, int dimid) {
     if (auto p = att_text(cg, cv, "positive"); p && (iequals(*p, "up") || iequals(*p, "down"))) return 'Z';
   }
   static constexpr std::array<std::pair<std::string_view, char>, 27> kNames{{
-      {"x", 'X'},      {"lon", 'X'},      {"longitude", 'X'}, {"nx", 'X'},   {"xdim", 'X'},   {"x_dim", 'X'},
-      {"y", 'Y'},      {"lat", 'Y'},      {"latitude", 'Y'},  {"ny", 'Y'},   {"ydim", 'Y'},   {"y_dim", 'Y'},
-      {"z", 'Z'},      {"depth", 'Z'},    {"height", 'Z'},    {"level", 'Z'}, {"lev", 'Z'},   {"nz", 'Z'},
-      {"zdim", 'Z'},   {"z_dim", 'Z'},    {"altitude", 'Z'},  {"plev", 'Z'}, {"time", 'T'},   {"t", 'T'},
-      {"nt", 'T'},     {"times", 'T'},    {"record", 'T'},
+      {"x", 'X'},    {"lon", 'X'},   {"longitude", 'X'}, {"nx", 'X'},    {"xdim", 'X'}, {"x_dim", 'X'},
+      {"y", 'Y'},    {"lat", 'Y'},   {"latitude", 'Y'},  {"ny", 'Y'},    {"ydim", 'Y'}, {"y_dim", 'Y'},
+      {"z", 'Z'},    {"depth", 'Z'}, {"height", 'Z'},    {"level", 'Z'}, {"lev", 'Z'},  {"nz", 'Z'},
+      {"zdim", 'Z'}, {"z_dim", 'Z'}, {"altitude", 'Z'},  {"plev", 'Z'},  {"time", 'T'}, {"t", 'T'},
+      {"nt", 'T'},   {"times", 'T'}, {"record", 'T'},
   }};
   const std::string lower = to_lower(name);
   for (const auto& [n, a] : kNames) {
@@ -291,8 +315,8 @@ std::optional<std::string> spatial_unit(const std::string& u) {
   const std::string s = to_lower(trim(u));
   if (s == "m" || s == "meter" || s == "meters" || s == "metre" || s == "metres") return "m";
   if (s == "mm" || s == "millimeter" || s == "millimeters" || s == "millimetre" || s == "millimetres") return "mm";
-  if (s == "um" || s == "micron" || s == "microns" || s == "micrometer" || s == "micrometers" ||
-      s == "micrometre" || s == "micrometres" || s == "\xc2\xb5m")
+  if (s == "um" || s == "micron" || s == "microns" || s == "micrometer" || s == "micrometers" || s == "micrometre" ||
+      s == "micrometres" || s == "\xc2\xb5m")
     return "um";
   return std::nullopt;
 }
@@ -318,8 +342,8 @@ AxisGeometry read_axis(int g, int dimid, std::size_t n, char axis_letter, std::v
   std::vector<double> c(n);
   const int rc = nc_get_var_double(cg, cv, c.data());
   if (rc != NC_NOERR && rc != NC_ERANGE) {
-    warnings.push_back(where + "coordinate variable '" + name + "' could not be read (" + nc_text(rc) +
-                       "); axis " + axis_letter + " gets spacing 1");
+    warnings.push_back(where + "coordinate variable '" + name + "' could not be read (" + nc_text(rc) + "); axis " +
+                       axis_letter + " gets spacing 1");
     return a;
   }
   for (double v : c) {
@@ -371,16 +395,36 @@ AxisGeometry read_axis(int g, int dimid, std::size_t n, char axis_letter, std::v
 template <class F>
 void visit_type(VoxelType t, F&& f) {
   switch (t) {
-    case VoxelType::kU8: f(std::uint8_t{}); break;
-    case VoxelType::kI8: f(std::int8_t{}); break;
-    case VoxelType::kU16: f(std::uint16_t{}); break;
-    case VoxelType::kI16: f(std::int16_t{}); break;
-    case VoxelType::kU32: f(std::uint32_t{}); break;
-    case VoxelType::kI32: f(std::int32_t{}); break;
-    case VoxelType::kU64: f(std::uint64_t{}); break;
-    case VoxelType::kI64: f(std::int64_t{}); break;
-    case VoxelType::kF32: f(float{}); break;
-    case VoxelType::kF64: f(double{}); break;
+    case VoxelType::kU8:
+      f(std::uint8_t{});
+      break;
+    case VoxelType::kI8:
+      f(std::int8_t{});
+      break;
+    case VoxelType::kU16:
+      f(std::uint16_t{});
+      break;
+    case VoxelType::kI16:
+      f(std::int16_t{});
+      break;
+    case VoxelType::kU32:
+      f(std::uint32_t{});
+      break;
+    case VoxelType::kI32:
+      f(std::int32_t{});
+      break;
+    case VoxelType::kU64:
+      f(std::uint64_t{});
+      break;
+    case VoxelType::kI64:
+      f(std::int64_t{});
+      break;
+    case VoxelType::kF32:
+      f(float{});
+      break;
+    case VoxelType::kF64:
+      f(double{});
+      break;
   }
 }
 
@@ -509,12 +553,18 @@ class NetcdfInput final : public VolumeInput {
 
 const char* format_text(int fmt) {
   switch (fmt) {
-    case NC_FORMAT_CLASSIC: return "classic";
-    case NC_FORMAT_64BIT_OFFSET: return "64-bit offset";
-    case NC_FORMAT_CDF5: return "cdf5";
-    case NC_FORMAT_NETCDF4: return "netCDF-4";
-    case NC_FORMAT_NETCDF4_CLASSIC: return "netCDF-4 classic model";
-    default: return "unknown";
+    case NC_FORMAT_CLASSIC:
+      return "classic";
+    case NC_FORMAT_64BIT_OFFSET:
+      return "64-bit offset";
+    case NC_FORMAT_CDF5:
+      return "cdf5";
+    case NC_FORMAT_NETCDF4:
+      return "netCDF-4";
+    case NC_FORMAT_NETCDF4_CLASSIC:
+      return "netCDF-4 classic model";
+    default:
+      return "unknown";
   }
 }
 
@@ -545,8 +595,8 @@ Status pick_variable(const std::string& where, int ncid, const ImportOptions& op
     return Status::ok();
   }
   if (pick.empty())
-    return brickfmt::unsupported(where + "no numeric 3-D or 4-D variable to convert (variables: " +
-                                 list_variables(vars) + ")");
+    return brickfmt::unsupported(where +
+                                 "no numeric 3-D or 4-D variable to convert (variables: " + list_variables(vars) + ")");
   std::string names;
   for (const auto* r : pick) names += (names.empty() ? "" : ", ") + describe_variable(*r);
   return brickfmt::invalid_argument(where + std::to_string(pick.size()) + " variables with " +
@@ -696,7 +746,8 @@ OpenResult open_netcdf(const std::string& path, const ImportOptions& options) {
   BRICKFMT_RETURN_IF_ERROR(check_volume_size(path, desc.dims, brickfmt::voxel_type_size(desc.type)));
 
   // NetCDF-C reads past the end of a truncated classic file as zeros.
-  if (classic && layout && layout->checked && var.group == ncid && static_cast<std::size_t>(var.varid) < layout->var_end.size() &&
+  if (classic && layout && layout->checked && var.group == ncid &&
+      static_cast<std::size_t>(var.varid) < layout->var_end.size() &&
       layout->var_end[static_cast<std::size_t>(var.varid)] > layout->file_size)
     return brickfmt::corrupt(vwhere + "the file is truncated: the variable's data end at byte " +
                              std::to_string(layout->var_end[static_cast<std::size_t>(var.varid)]) + ", the file has " +
@@ -713,9 +764,9 @@ OpenResult open_netcdf(const std::string& path, const ImportOptions& options) {
   for (std::size_t i = 0; i < lay.ndims; ++i)
     dims_text += (i ? " " : "") + dim_name(var.group, var.dimids[i]) + "=" + std::to_string(lay.len[i]);
   set("netcdf.dimensions", dims_text);
-  set("netcdf.axes", "x=" + dim_name(var.group, var.dimids[lay.pos[0]]) + " y=" +
-                         dim_name(var.group, var.dimids[lay.pos[1]]) + " z=" +
-                         dim_name(var.group, var.dimids[lay.pos[2]]) + " (" + axis_note + ")");
+  set("netcdf.axes", "x=" + dim_name(var.group, var.dimids[lay.pos[0]]) +
+                         " y=" + dim_name(var.group, var.dimids[lay.pos[1]]) +
+                         " z=" + dim_name(var.group, var.dimids[lay.pos[2]]) + " (" + axis_note + ")");
   set("netcdf.type", nc_type_text(var.xtype));
   if (unsigned_att) set("netcdf.unsigned", "true (_Unsigned attribute)");
   if (lay.time_pos >= 0) {
@@ -726,7 +777,8 @@ OpenResult open_netcdf(const std::string& path, const ImportOptions& options) {
     if (auto coord = find_coordinate(var.group, tdim, tname)) {
       double tv = 0;
       const std::size_t idx = lay.time_index;
-      if (nc_get_var1_double(coord->first, coord->second, &idx, &tv) == NC_NOERR) set("netcdf.time_value", format_double(tv));
+      if (nc_get_var1_double(coord->first, coord->second, &idx, &tv) == NC_NOERR)
+        set("netcdf.time_value", format_double(tv));
       if (auto u = att_text(coord->first, coord->second, "units")) set("netcdf.time_units", clip(*u));
     }
   }
@@ -756,7 +808,8 @@ OpenResult open_netcdf(const std::string& path, const ImportOptions& options) {
 
   // Fill, missing and packing.
   const std::vector<double> fill = att_numbers(var.group, var.varid, "_FillValue").value_or(std::vector<double>{});
-  const std::vector<double> missing = att_numbers(var.group, var.varid, "missing_value").value_or(std::vector<double>{});
+  const std::vector<double> missing =
+      att_numbers(var.group, var.varid, "missing_value").value_or(std::vector<double>{});
   if (!fill.empty()) set("fill_value", format_double(fill[0]));
   if (!missing.empty()) set("missing_value", format_doubles(missing));
   for (const char* k : {"valid_min", "valid_max", "valid_range"}) {
@@ -771,8 +824,8 @@ OpenResult open_netcdf(const std::string& path, const ImportOptions& options) {
     const double s = scale ? (*scale)[0] : 1.0, o = offset ? (*offset)[0] : 0.0;
     if (options.rescale) {
       if (!std::isfinite(s) || s == 0 || !std::isfinite(o))
-        return brickfmt::corrupt(vwhere + "cannot apply --rescale: scale_factor " + format_double(s) +
-                                 ", add_offset " + format_double(o));
+        return brickfmt::corrupt(vwhere + "cannot apply --rescale: scale_factor " + format_double(s) + ", add_offset " +
+                                 format_double(o));
       lay.rescale.apply = true;
       lay.rescale.scale = s;
       lay.rescale.offset = o;
@@ -803,8 +856,8 @@ OpenResult open_netcdf(const std::string& path, const ImportOptions& options) {
   for (int k = 0; k < 3; ++k) {
     const char letter = "XYZ"[k];
     const int dimid = var.dimids[lay.pos[static_cast<std::size_t>(k)]];
-    axes[static_cast<std::size_t>(k)] = read_axis(var.group, dimid, desc.dims[static_cast<std::size_t>(k)], letter,
-                                                  warnings, vwhere);
+    axes[static_cast<std::size_t>(k)] =
+        read_axis(var.group, dimid, desc.dims[static_cast<std::size_t>(k)], letter, warnings, vwhere);
     const auto& a = axes[static_cast<std::size_t>(k)];
     rows[static_cast<std::size_t>(k)][static_cast<std::size_t>(k)] = a.direction;
     if (!a.have) {
@@ -820,8 +873,8 @@ OpenResult open_netcdf(const std::string& path, const ImportOptions& options) {
     if (!u || (common_unit && *common_unit != *u)) units_agree = false;
     if (u) common_unit = u;
     if (!a.uniform) {
-      std::vector<double> shown(a.values.begin(),
-                                a.values.begin() + static_cast<std::ptrdiff_t>(std::min(a.values.size(), kMaxRecordedCoordinates)));
+      std::vector<double> shown(a.values.begin(), a.values.begin() + static_cast<std::ptrdiff_t>(std::min(
+                                                                         a.values.size(), kMaxRecordedCoordinates)));
       set(std::string("netcdf.coordinates.") + lower,
           format_doubles(shown) + (a.values.size() > shown.size() ? " ..." : ""));
     }
@@ -842,8 +895,8 @@ OpenResult open_netcdf(const std::string& path, const ImportOptions& options) {
   if (chunk_z > 1 && block % chunk_z != 0)
     warnings.push_back(vwhere + "chunks " + std::to_string(chunk_z) +
                        " slices deep are too large to read whole; each is decompressed more than once");
-  auto input = std::make_unique<NetcdfInput>(std::move(desc), std::move(file), std::move(lay), block,
-                                             std::move(warnings));
+  auto input =
+      std::make_unique<NetcdfInput>(std::move(desc), std::move(file), std::move(lay), block, std::move(warnings));
   input->set_source(path);
   return std::unique_ptr<VolumeInput>(std::move(input));
 }

@@ -144,19 +144,32 @@ struct DataType {
 
 std::optional<DataType> map_datatype(int code) {
   switch (code) {
-    case 2: return DataType{VoxelType::kU8, 1};
-    case 4: return DataType{VoxelType::kI16, 1};
-    case 8: return DataType{VoxelType::kI32, 1};
-    case 16: return DataType{VoxelType::kF32, 1};
-    case 64: return DataType{VoxelType::kF64, 1};
-    case 256: return DataType{VoxelType::kI8, 1};
-    case 512: return DataType{VoxelType::kU16, 1};
-    case 768: return DataType{VoxelType::kU32, 1};
-    case 1024: return DataType{VoxelType::kI64, 1};
-    case 1280: return DataType{VoxelType::kU64, 1};
-    case 128: return DataType{VoxelType::kU8, 3};   // RGB24, interleaved per voxel
-    case 2304: return DataType{VoxelType::kU8, 4};  // RGBA32
-    default: return std::nullopt;
+    case 2:
+      return DataType{VoxelType::kU8, 1};
+    case 4:
+      return DataType{VoxelType::kI16, 1};
+    case 8:
+      return DataType{VoxelType::kI32, 1};
+    case 16:
+      return DataType{VoxelType::kF32, 1};
+    case 64:
+      return DataType{VoxelType::kF64, 1};
+    case 256:
+      return DataType{VoxelType::kI8, 1};
+    case 512:
+      return DataType{VoxelType::kU16, 1};
+    case 768:
+      return DataType{VoxelType::kU32, 1};
+    case 1024:
+      return DataType{VoxelType::kI64, 1};
+    case 1280:
+      return DataType{VoxelType::kU64, 1};
+    case 128:
+      return DataType{VoxelType::kU8, 3};  // RGB24, interleaved per voxel
+    case 2304:
+      return DataType{VoxelType::kU8, 4};  // RGBA32
+    default:
+      return std::nullopt;
   }
 }
 

@@ -138,7 +138,8 @@ Status parse_header(const std::string& path, const std::string& text, NrrdHeader
     if (kv != std::string_view::npos && (colon == std::string_view::npos || kv < colon)) {
       // Free-form key:=value pairs keep their own namespace, so that a file cannot
       // set our keys (e.g. rescale_slope) by naming them.
-      brickfmt::set_metadata(h.metadata, "nrrd.kv." + std::string(trim(line.substr(0, kv))), std::string(line.substr(kv + 2)));
+      brickfmt::set_metadata(h.metadata, "nrrd.kv." + std::string(trim(line.substr(0, kv))),
+                             std::string(line.substr(kv + 2)));
       continue;
     }
     if (colon == std::string_view::npos) return brickfmt::corrupt(where + "expected 'field: value'");

@@ -245,14 +245,22 @@ class TextSource final : public ByteSource {
 
   bool convert(std::string_view tok, std::byte* dst) const {
     switch (type_) {
-      case VoxelType::kU8: return put_int<std::uint8_t>(tok, dst);
-      case VoxelType::kI8: return put_int<std::int8_t>(tok, dst);
-      case VoxelType::kU16: return put_int<std::uint16_t>(tok, dst);
-      case VoxelType::kI16: return put_int<std::int16_t>(tok, dst);
-      case VoxelType::kU32: return put_int<std::uint32_t>(tok, dst);
-      case VoxelType::kI32: return put_int<std::int32_t>(tok, dst);
-      case VoxelType::kU64: return put_int<std::uint64_t>(tok, dst);
-      case VoxelType::kI64: return put_int<std::int64_t>(tok, dst);
+      case VoxelType::kU8:
+        return put_int<std::uint8_t>(tok, dst);
+      case VoxelType::kI8:
+        return put_int<std::int8_t>(tok, dst);
+      case VoxelType::kU16:
+        return put_int<std::uint16_t>(tok, dst);
+      case VoxelType::kI16:
+        return put_int<std::int16_t>(tok, dst);
+      case VoxelType::kU32:
+        return put_int<std::uint32_t>(tok, dst);
+      case VoxelType::kI32:
+        return put_int<std::int32_t>(tok, dst);
+      case VoxelType::kU64:
+        return put_int<std::uint64_t>(tok, dst);
+      case VoxelType::kI64:
+        return put_int<std::int64_t>(tok, dst);
       case VoxelType::kF32:
       case VoxelType::kF64: {
         // strtod-style text; out-of-range magnitudes become +-inf as a writer would have stored them.

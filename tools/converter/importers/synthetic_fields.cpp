@@ -152,7 +152,9 @@ void fill_row_typed(SyntheticKind kind, const brickfmt::Vec3u& dims, std::uint64
   for (std::uint64_t x = 0; x < dims[0]; ++x) {
     const std::uint64_t index = row_start + x;
     switch (kind) {
-      case SyntheticKind::kRamp: out[x] = from_bits<T>(index); break;
+      case SyntheticKind::kRamp:
+        out[x] = from_bits<T>(index);
+        break;
       case SyntheticKind::kNoise: {
         const std::uint64_t h = mix64(index);
         if constexpr (std::is_floating_point_v<T>)
@@ -161,11 +163,15 @@ void fill_row_typed(SyntheticKind kind, const brickfmt::Vec3u& dims, std::uint64
           out[x] = from_bits<T>(h);
         break;
       }
-      case SyntheticKind::kSphere: out[x] = from_unit<T>(sphere_value(normalised(x, dims[0]), v, w)); break;
+      case SyntheticKind::kSphere:
+        out[x] = from_unit<T>(sphere_value(normalised(x, dims[0]), v, w));
+        break;
       case SyntheticKind::kMandelbulb:
         out[x] = from_unit<T>(mandelbulb_value(1.2 * normalised(x, dims[0]), 1.2 * v, 1.2 * w));
         break;
-      case SyntheticKind::kCt: out[x] = from_hu<T>(ct_value(normalised(x, dims[0]), v, w, index)); break;
+      case SyntheticKind::kCt:
+        out[x] = from_hu<T>(ct_value(normalised(x, dims[0]), v, w, index));
+        break;
     }
   }
 }
@@ -211,16 +217,26 @@ double mandelbulb_value(double cx, double cy, double cz) {
 void fill_synthetic_row(SyntheticKind kind, VoxelType type, const brickfmt::Vec3u& dims, std::uint64_t y,
                         std::uint64_t z, std::span<std::byte> row) {
   switch (type) {
-    case VoxelType::kU8: return fill_row_bytes<std::uint8_t>(kind, dims, y, z, row);
-    case VoxelType::kI8: return fill_row_bytes<std::int8_t>(kind, dims, y, z, row);
-    case VoxelType::kU16: return fill_row_bytes<std::uint16_t>(kind, dims, y, z, row);
-    case VoxelType::kI16: return fill_row_bytes<std::int16_t>(kind, dims, y, z, row);
-    case VoxelType::kU32: return fill_row_bytes<std::uint32_t>(kind, dims, y, z, row);
-    case VoxelType::kI32: return fill_row_bytes<std::int32_t>(kind, dims, y, z, row);
-    case VoxelType::kU64: return fill_row_bytes<std::uint64_t>(kind, dims, y, z, row);
-    case VoxelType::kI64: return fill_row_bytes<std::int64_t>(kind, dims, y, z, row);
-    case VoxelType::kF32: return fill_row_bytes<float>(kind, dims, y, z, row);
-    case VoxelType::kF64: return fill_row_bytes<double>(kind, dims, y, z, row);
+    case VoxelType::kU8:
+      return fill_row_bytes<std::uint8_t>(kind, dims, y, z, row);
+    case VoxelType::kI8:
+      return fill_row_bytes<std::int8_t>(kind, dims, y, z, row);
+    case VoxelType::kU16:
+      return fill_row_bytes<std::uint16_t>(kind, dims, y, z, row);
+    case VoxelType::kI16:
+      return fill_row_bytes<std::int16_t>(kind, dims, y, z, row);
+    case VoxelType::kU32:
+      return fill_row_bytes<std::uint32_t>(kind, dims, y, z, row);
+    case VoxelType::kI32:
+      return fill_row_bytes<std::int32_t>(kind, dims, y, z, row);
+    case VoxelType::kU64:
+      return fill_row_bytes<std::uint64_t>(kind, dims, y, z, row);
+    case VoxelType::kI64:
+      return fill_row_bytes<std::int64_t>(kind, dims, y, z, row);
+    case VoxelType::kF32:
+      return fill_row_bytes<float>(kind, dims, y, z, row);
+    case VoxelType::kF64:
+      return fill_row_bytes<double>(kind, dims, y, z, row);
   }
 }
 
