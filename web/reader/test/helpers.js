@@ -1,0 +1,154 @@
+// Shared by the tests: the C++ tools (the reference), a scratch directory, raw inputs
+// with extreme values, and a JSON reader that keeps 64-bit integers exact.
+import { spawnSync } from 'node:child_process';
+import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const root = resolve(dirname(fileURLToPath(import.meta.url)), '../../..');
+
+// The tools under test: from the environment (ctest passes the built targets), else the
+// default Release build tree. A missing tool fails the tests; nothing is skipped.
+export const tools = {
+  convert: process.env.BRICK_CONVERT ?? join(root, 'build/tools/converter/brick-convert'),
+  inspect: process.env.BRICK_INSPECT ?? join(root, 'build/tools/inspect/brick-inspect'),
+};
+for (const [name, path] of Object.entries(tools)) {
+  if (!existsSync(path)) throw new Error(`brick-${name} not found at ${path}: build first (scripts/build.sh build)`);
+}
+
+export function scratchDir(t, label) {
+  const dir = mkdtempSync(join(tmpdir(), `brickjs-${label}-`));
+  t.after(() => rmSync(dir, { recursive: true, force: true }));
+  return dir;
+}
+
+function run(tool, args) {
+  const r = spawnSync(tool, args, { encoding: 'buffer', maxBuffer: 1 << 30 });
+  if (r.error) throw r.error;
+  return { status: r.status, stdout: r.stdout, stderr: r.stderr.toString() };
+}
+
+export function convert(args) {
+  const r = run(tools.convert, [...args, '--quiet']);
+  if (r.status !== 0) throw new Error(`brick-convert ${args.join(' ')} failed (${r.status}): ${r.stderr}`);
+}
+
+export function inspect(args) {
+  return run(tools.inspect, args);
+}
+
+export function inspectJson(args) {
+  const r = inspect(args);
+  if (r.status !== 0) throw new Error(`brick-inspect ${args.join(' ')} failed (${r.status}): ${r.stderr}`);
+  return parseJsonExact(r.stdout.toString());
+}
+
+// JSON.parse, but integers of 16+ digits (u64/i64 values, checksums) become BigInts.
+export function parseJsonExact(text) {
+  const quoted = text.replace(/([:[,]\s*)(-?\d{16,})(?=\s*[,\]}])/g, '$1"#big#$2"');
+  return JSON.parse(quoted, (_, v) => (typeof v === 'string' && v.startsWith('#big#') ? BigInt(v.slice(5)) : v));
+}
+
+// brick-inspect's JSON form of one min/max scalar (inspect_describe.cpp scalar_json).
+export function scalarJson(value) {
+  if (typeof value === 'bigint') return value;
+  if (Number.isNaN(value)) return 'nan';
+  if (value === Infinity) return 'inf';
+  if (value === -Infinity) return '-inf';
+  return value;
+}
+
+export function sameScalar(a, b) {
+  if (typeof a === 'bigint' || typeof b === 'bigint') return BigInt(a) === BigInt(b);
+  return Object.is(a, b) || (a === b && a !== 0);
+}
+
+export function extractBrick(file, k, p, dir) {
+  const out = join(dir, `brick-${k}-${p.join('-')}.raw`);
+  const r = inspect([file, '--extract-brick', `${k},${p[0]},${p[1]},${p[2]}`, '-o', out, '--quiet']);
+  if (r.status !== 0) throw new Error(`--extract-brick ${k},${p} failed (${r.status}): ${r.stderr}`);
+  const bytes = readFileSync(out);
+  rmSync(out);
+  return new Uint8Array(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+}
+
+export function extractLevel(file, k, dir) {
+  const out = join(dir, `level-${k}.raw`);
+  const r = inspect([file, '--extract-level', String(k), '-o', out, '--quiet']);
+  if (r.status !== 0) throw new Error(`--extract-level ${k} failed (${r.status}): ${r.stderr}`);
+  const bytes = readFileSync(out);
+  rmSync(out);
+  return new Uint8Array(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+}
+
+export function bytesOf(typed) {
+  return new Uint8Array(typed.buffer, typed.byteOffset, typed.byteLength);
+}
+
+export function equalBytes(a, b) {
+  return a.length === b.length && Buffer.compare(Buffer.from(a.buffer, a.byteOffset, a.length), Buffer.from(b.buffer, b.byteOffset, b.length)) === 0;
+}
+
+// A deterministic generator (splitmix64 low bits) so every run converts the same inputs.
+export function rng(seed) {
+  let s = BigInt(seed);
+  return () => {
+    s = (s + 0x9e3779b97f4a7c15n) & 0xffffffffffffffffn;
+    let z = s;
+    z = ((z ^ (z >> 30n)) * 0xbf58476d1ce4e5b9n) & 0xffffffffffffffffn;
+    z = ((z ^ (z >> 27n)) * 0x94d049bb133111ebn) & 0xffffffffffffffffn;
+    return z ^ (z >> 31n);
+  };
+}
+
+const SIZES = { u8: 1, i8: 1, u16: 2, i16: 2, u32: 4, i32: 4, u64: 8, i64: 8, f32: 4, f64: 8 };
+
+// Raw little-endian voxels for brick-convert: a smooth field (so codecs and shuffle have
+// something to do), noise, a constant slab (constant bricks), and the type's extremes
+// — 0/min/max for integers; NaN, ±Inf, −0, subnormals and the largest finite for floats.
+export function writeRaw(path, type, components, dims, { seed = 1, specials = true } = {}) {
+  const s = SIZES[type];
+  const n = dims[0] * dims[1] * dims[2] * components;
+  const buf = new DataView(new ArrayBuffer(n * s));
+  const next = rng(seed);
+  const extremes = {
+    u8: [0, 255], i8: [-128, 127], u16: [0, 65535], i16: [-32768, 32767], u32: [0, 4294967295],
+    i32: [-2147483648, 2147483647], u64: [0n, 18446744073709551615n], i64: [-9223372036854775808n, 9223372036854775807n],
+    f32: [NaN, Infinity, -Infinity, -0, 1.4e-45, 3.4028234663852886e38, -3.4028234663852886e38, 1.17549435e-38],
+    f64: [NaN, Infinity, -Infinity, -0, 5e-324, 1.7976931348623157e308, -1.7976931348623157e308, 2.2250738585072014e-308],
+  }[type];
+  for (let z = 0, i = 0; z < dims[2]; z++) {
+    for (let y = 0; y < dims[1]; y++) {
+      for (let x = 0; x < dims[0]; x++) {
+        for (let c = 0; c < components; c++, i++) {
+          const r = Number(next() & 0xffffn) / 65536;
+          const smooth = Math.sin(x * 0.3 + c) + Math.cos(y * 0.2) + z * 0.05;
+          let v;
+          if (z >= dims[2] - Math.floor(dims[2] / 3) && dims[2] > 2) v = 7; // a constant slab at the top
+          else if (specials && r < 0.02) v = extremes[Math.floor(r * 50 * extremes.length) % extremes.length];
+          else if (type.startsWith('f')) v = smooth * 1000 + r;
+          else v = Math.round((smooth + 3) * 20 + r * 4);
+          put(buf, type, i * s, v);
+        }
+      }
+    }
+  }
+  writeFileSync(path, new Uint8Array(buf.buffer));
+}
+
+function put(view, type, at, v) {
+  switch (type) {
+    case 'u8': return view.setUint8(at, Number(v) & 0xff);
+    case 'i8': return view.setInt8(at, Number(v));
+    case 'u16': return view.setUint16(at, Number(v), true);
+    case 'i16': return view.setInt16(at, Number(v), true);
+    case 'u32': return view.setUint32(at, Number(v), true);
+    case 'i32': return view.setInt32(at, Number(v), true);
+    case 'u64': return view.setBigUint64(at, BigInt(v), true);
+    case 'i64': return view.setBigInt64(at, BigInt(v), true);
+    case 'f32': return view.setFloat32(at, v, true);
+    default: return view.setFloat64(at, v, true);
+  }
+}
