@@ -56,7 +56,12 @@ export function fetchSource(url, { fetch: fetchFn = globalThis.fetch, headers = 
     if (first !== offset || end !== want) {
       throw new IoError(`${name}: asked for bytes ${offset}..${last}, the server sent ${first}..${end}`);
     }
-    const body = new Uint8Array(await res.arrayBuffer());
+    let body;
+    try {
+      body = new Uint8Array(await res.arrayBuffer());
+    } catch (e) {
+      throw new IoError(`${name}: reading the body of bytes ${offset}..${last} failed: ${e.message}`, { cause: e });
+    }
     stats.bytes += body.length;
     if (body.length !== end - first + 1) {
       throw new IoError(`${name}: short read: ${body.length} bytes of ${end - first + 1} at offset ${offset}`);
