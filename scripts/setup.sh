@@ -2,6 +2,7 @@
 # Installs every build and test dependency from Debian packages. Idempotent,
 # non-interactive; needs root (or sudo) only when something is missing.
 set -euo pipefail
+"$(dirname "$0")/setup_node.sh"   # Node.js, npm and web/reader's locked npm packages
 
 packages=(
   build-essential cmake ninja-build pkg-config git clang-format
@@ -14,6 +15,7 @@ packages=(
   netcdf-bin hdf5-tools openimageio-tools              # their own tools (ncgen, h5import, oiiotool), for the tests
   fonts-dejavu-core                                    # the font brick-bench labels its charts with
   libgdcm-dev libgdcm-tools python3-pydicom dcmtk   # DICOM importer; gdcmconv/gdcmraw, dcmdrle and pydicom's real DICOM files, for the tests
+  chromium-headless-shell                           # a real browser for web/reader's browser test (software rendering, no GPU)
 )
 
 missing=()

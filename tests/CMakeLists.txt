@@ -27,3 +27,20 @@ endif()
 add_test(NAME cli_tools COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
          $<TARGET_FILE:brick-convert> $<TARGET_FILE:brick-inspect> $<TARGET_FILE:brick-rebrick>
          $<TARGET_FILE:brick-view> $<TARGET_FILE:brick-bench>)
+
+# The JavaScript reader (web/reader) against these tools, with Node's own test runner; its
+# npm packages come from scripts/setup.sh (setup_node.sh). Not in sanitizer builds: it
+# checks the JavaScript, against the Release tools.
+if(NOT BRICKFMT_SANITIZE)
+  file(GLOB BRICKFMT_JS_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/web/reader/test/*.test.js)
+  find_program(BRICKFMT_NODE node)
+  if(BRICKFMT_NODE)
+    add_test(NAME js_reader COMMAND ${BRICKFMT_NODE} --test ${BRICKFMT_JS_TESTS}
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web/reader)
+  else()
+    add_test(NAME js_reader COMMAND ${CMAKE_COMMAND} -E false)
+    message(WARNING "node not found: the js_reader test fails until scripts/setup.sh has installed Node.js")
+  endif()
+  set_tests_properties(js_reader PROPERTIES TIMEOUT 900 ENVIRONMENT
+    "BRICK_CONVERT=$<TARGET_FILE:brick-convert>;BRICK_INSPECT=$<TARGET_FILE:brick-inspect>")
+endif()

@@ -9,12 +9,14 @@ import { existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { test } from 'node:test';
 import { openBrickFile } from '../src/node.js';
+import { EXIT_CODES } from '../src/errors.js';
 import {
   bytesOf,
   convert,
   equalBytes,
   extractBrick,
   extractLevel,
+  inspect,
   inspectJson,
   scalarJson,
   scratchDir,
@@ -252,4 +254,23 @@ test('conformance: a zfp (lossy) file opens; zfp bricks are refused as unsupport
     }
   }
   assert.ok(zfp > 0 && exact > 0, `${zfp} zfp and ${exact} exact bricks`);
+});
+
+test('conformance: a level or brick that does not exist is an invalid argument, as in brick-inspect', async (t) => {
+  const dir = scratchDir(t, 'args');
+  const raw = join(dir, 'in.raw');
+  const file = join(dir, 'a.brick');
+  writeRaw(raw, 'u8', 1, [10, 9, 8]);
+  convert([raw, '--dims', '10,9,8', '--type', 'u8', '-o', file, '--brick', '4']);
+  const f = await openBrickFile(file);
+  t.after(() => f.close());
+  for (const [k, p] of [[f.levels.length, [0, 0, 0]], [0, [3, 0, 0]], [0, [0, 0, -1]]]) {
+    await assert.rejects(f.readBrick(k, p), (e) => e.code === 'invalid-argument', `${k} ${p}`);
+    if (p[2] >= 0) {
+      const r = inspect([file, '--extract-brick', `${k},${p}`, '-o', join(dir, 'x.raw'), '--quiet']);
+      assert.equal(r.status, EXIT_CODES['invalid-argument'], r.stderr);
+    }
+  }
+  await assert.rejects(f.readBox(0, { lo: [0, 0, 0], hi: [11, 1, 1] }), (e) => e.code === 'invalid-argument');
+  assert.throws(() => f.histogram(0, 1), (e) => e.code === 'invalid-argument');
 });

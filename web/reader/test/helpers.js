@@ -1,6 +1,7 @@
 // Shared by the tests: the C++ tools (the reference), a scratch directory, raw inputs
 // with extreme values, and a JSON reader that keeps 64-bit integers exact.
 import { spawnSync } from 'node:child_process';
+import { createServer } from 'node:http';
 import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
@@ -151,4 +152,63 @@ function put(view, type, at, v) {
     case 'f32': return view.setFloat32(at, v, true);
     default: return view.setFloat64(at, v, true);
   }
+}
+
+// A loopback HTTP server for `dir`, logging every request. mode: 'range' (RFC 9110 single
+// ranges), 'ignore-range' (always 200), 'short' (206 with a body cut in half). `onPost`
+// receives POSTed bodies (how a page in the browser test reports back).
+export async function serve(t, dir, mode = 'range', { onPost } = {}) {
+  const log = [];
+  const server = createServer((req, res) => {
+    if (req.method === 'POST' && onPost) {
+      const chunks = [];
+      req.on('data', (c) => chunks.push(c));
+      req.on('end', () => {
+        res.end('ok');
+        onPost(req.url, Buffer.concat(chunks).toString());
+      });
+      return;
+    }
+    let data;
+    try {
+      data = readFileSync(join(dir, decodeURIComponent(new URL(req.url, 'http://x').pathname).replace(/^\/+/, '')));
+    } catch {
+      res.writeHead(404).end('not found');
+      return;
+    }
+    const range = req.headers.range;
+    log.push({ url: req.url, range });
+    const m = /^bytes=(\d+)-(\d*)$/.exec(range ?? '');
+    if (mode === 'ignore-range' || !m) {
+      res.writeHead(200, { 'Content-Length': data.length, 'Accept-Ranges': 'none', 'Content-Type': contentType(req.url) }).end(data);
+      return;
+    }
+    const first = Number(m[1]);
+    if (first >= data.length) {
+      res.writeHead(416, { 'Content-Range': `bytes */${data.length}` }).end();
+      return;
+    }
+    const last = Math.min(m[2] === '' ? data.length - 1 : Number(m[2]), data.length - 1);
+    const body = data.subarray(first, last + 1);
+    res.writeHead(206, { 'Content-Range': `bytes ${first}-${last}/${data.length}`, 'Content-Length': body.length });
+    if (mode === 'short') {
+      res.write(body.subarray(0, Math.floor(body.length / 2)));
+      res.destroy();
+      return;
+    }
+    res.end(body);
+  });
+  await new Promise((ok) => server.listen(0, '127.0.0.1', ok));
+  t.after(() => new Promise((ok) => {
+    server.close(ok);
+    server.closeAllConnections(); // a browser keeps its connections alive
+  }));
+  return { base: `http://127.0.0.1:${server.address().port}/`, log };
+}
+
+function contentType(url) {
+  if (/\.m?js(\?|$)/.test(url)) return 'text/javascript';
+  if (/\.html(\?|$)/.test(url)) return 'text/html';
+  if (/\.wasm(\?|$)/.test(url)) return 'application/wasm';
+  return 'application/octet-stream';
 }

@@ -4,52 +4,11 @@
 // adjacent on disk. A server that ignores Range, a missing file and a body cut short are
 // I/O errors.
 import assert from 'node:assert/strict';
-import { createServer } from 'node:http';
-import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { test } from 'node:test';
 import { BrickFile, IoError } from '../src/index.js';
 import { openBrickFile } from '../src/node.js';
-import { bytesOf, convert, equalBytes, scratchDir, writeRaw } from './helpers.js';
-
-// mode: 'range' (RFC 9110 single ranges), 'ignore-range' (always 200), 'short' (206 with a
-// body cut in half).
-async function serve(t, dir, mode = 'range') {
-  const log = [];
-  const server = createServer((req, res) => {
-    let data;
-    try {
-      data = readFileSync(join(dir, decodeURIComponent(new URL(req.url, 'http://x').pathname).replace(/^\/+/, '')));
-    } catch {
-      res.writeHead(404).end('not found');
-      return;
-    }
-    const range = req.headers.range;
-    log.push({ url: req.url, range });
-    const m = /^bytes=(\d+)-(\d*)$/.exec(range ?? '');
-    if (mode === 'ignore-range' || !m) {
-      res.writeHead(200, { 'Content-Length': data.length, 'Accept-Ranges': 'none' }).end(data);
-      return;
-    }
-    const first = Number(m[1]);
-    if (first >= data.length) {
-      res.writeHead(416, { 'Content-Range': `bytes */${data.length}` }).end();
-      return;
-    }
-    const last = Math.min(m[2] === '' ? data.length - 1 : Number(m[2]), data.length - 1);
-    const body = data.subarray(first, last + 1);
-    res.writeHead(206, { 'Content-Range': `bytes ${first}-${last}/${data.length}`, 'Content-Length': body.length });
-    if (mode === 'short') {
-      res.write(body.subarray(0, Math.floor(body.length / 2)));
-      res.destroy();
-      return;
-    }
-    res.end(body);
-  });
-  await new Promise((ok) => server.listen(0, '127.0.0.1', ok));
-  t.after(() => new Promise((ok) => server.close(ok)));
-  return { base: `http://127.0.0.1:${server.address().port}/`, log };
-}
+import { bytesOf, convert, equalBytes, scratchDir, serve, writeRaw } from './helpers.js';
 
 // Runs of payloads adjacent on disk among `recs` (what one request each should cover).
 function adjacentRuns(recs) {

@@ -1,6 +1,6 @@
 // zstd (spec §8.2): exactly one Zstandard frame, decoded by libzstd compiled to
 // WebAssembly (npm `numcodecs`), which also verifies an optional content checksum.
-import Zstd from 'numcodecs/zstd';
+// Loaded on first use (it is 750 kB of JavaScript with the WebAssembly inline).
 import { CorruptError, UnsupportedError } from '../errors.js';
 import { walkZstdFrame } from './zstd_frame.js';
 
@@ -30,7 +30,7 @@ export async function decodeZstd(stored, expected) {
   if (frame.contentSize === null && frame.maxOutput < expected) {
     throw new CorruptError(`zstd: the frame's blocks cannot decode to the expected ${expected} bytes`);
   }
-  if (codec === null) codec = new Zstd();
+  if (codec === null) codec = new (await import('numcodecs/zstd')).default();
   let out;
   try {
     out = await codec.decode(stored);
