@@ -27,3 +27,6 @@ endif()
 add_test(NAME cli_tools COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
          $<TARGET_FILE:brick-convert> $<TARGET_FILE:brick-inspect> $<TARGET_FILE:brick-rebrick>
          $<TARGET_FILE:brick-view> $<TARGET_FILE:brick-bench>)
+
+# brick-serve and brick-export (tools/serve, tools/export).
+add_subdirectory(serve)
