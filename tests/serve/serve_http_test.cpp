@@ -67,6 +67,8 @@ class ServeTest : public ::testing::Test {
     o.ghost = 1;
     o.codec = {CodecId::kZstd, 3};
     ASSERT_TRUE(build_file(src, o, (root_ / "ramp.brick").string()).is_ok());
+    // Touched only by the decode-once test, so its cache starts cold.
+    ASSERT_TRUE(build_file(src, o, (root_ / "fresh.brick").string()).is_ok());
     // Outside the root, reachable only through a symlink inside it: must not be served.
     ASSERT_TRUE(build_file(src, o, (dir_->path() / "secret.brick").string()).is_ok());
     fs::create_symlink(dir_->path() / "secret.brick", root_ / "outside.brick");
@@ -336,10 +338,11 @@ TEST_F(ServeTest, MalformedRequestsGet4xxAndTheServerLives) {
   };
   for (const std::string& raw : bad) {
     const auto r = request(port_, raw);
-    // Either a 4xx/5xx-free 4xx answer, or the connection closed without one: never a success.
+    // A 4xx answer (505 for an HTTP version it does not speak), or the
+    // connection closed without one: never a success, never a crash.
     if (r.status != 0) {
       EXPECT_GE(r.status, 400) << raw.substr(0, 40);
-      EXPECT_LT(r.status, 500) << raw.substr(0, 40);
+      EXPECT_TRUE(r.status < 500 || r.status == 505) << raw.substr(0, 40) << " " << r.status;
     }
   }
   auto r = request(port_, "POST /ramp.brick HTTP/1.1\r\nHost: x\r\nContent-Length: 3\r\nConnection: close\r\n\r\nabc");
@@ -359,8 +362,11 @@ TEST_F(ServeTest, RequestsPerConnectionAreBounded) {
   for (int i = 0; i < 5; ++i) {
     const auto r = c.read_response();
     EXPECT_EQ(r.status, 200) << i;
-    if (i < 4) EXPECT_NE(r.header("connection"), "close") << i;
-    if (i == 4) EXPECT_EQ(r.header("connection"), "close");
+    if (i < 4) {
+      EXPECT_NE(r.header("connection"), "close") << i;
+    } else {
+      EXPECT_EQ(r.header("connection"), "close");
+    }
   }
   EXPECT_TRUE(c.closed_by_server());
 }
@@ -384,8 +390,8 @@ TEST_F(ServeTest, ConnectionsAreBounded) {
 }
 
 TEST_F(ServeTest, ConcurrentClientsDecodeABrickOnce) {
-  BrickCache& cache = *catalog_->find("ramp")->cache;
-  const std::string path = "/ramp/precomputed/0/16-32_16-29_8-16";  // not requested by any other test
+  BrickCache& cache = *catalog_->find("fresh")->cache;
+  const std::string path = "/fresh/precomputed/0/16-32_16-29_8-16";
   const auto before = cache.counters();
   std::vector<std::string> bodies(16);
   std::vector<std::thread> threads;
@@ -416,13 +422,13 @@ TEST_F(ServeTest, ConcurrentClientsDecodeABrickOnce) {
 
 TEST_F(ServeTest, IndexAndStats) {
   const auto j = nlohmann::json::parse(get("/").body);
-  ASSERT_EQ(j["datasets"].size(), 1u);
-  EXPECT_EQ(j["datasets"][0]["name"], "ramp");
-  EXPECT_EQ(j["datasets"][0]["neuroglancer"],
+  ASSERT_EQ(j["datasets"].size(), 2u);  // fresh, ramp (sorted); not outside
+  EXPECT_EQ(j["datasets"][1]["name"], "ramp");
+  EXPECT_EQ(j["datasets"][1]["neuroglancer"],
             "precomputed://http://127.0.0.1:" + std::to_string(port_) + "/ramp/precomputed");
   const auto s = nlohmann::json::parse(get("/_brick-serve/stats").body);
   EXPECT_GT(s["requests"].get<std::uint64_t>(), 0u);
-  EXPECT_EQ(s["datasets"][0]["name"], "ramp");
+  EXPECT_EQ(s["datasets"][1]["name"], "ramp");
 }
 
 }  // namespace

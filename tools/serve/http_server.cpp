@@ -49,6 +49,8 @@ std::string header(MHD_Connection* c, const char* name) {
   return v ? v : "";
 }
 
+const int kRefused = 0;  // the request context of a refused request
+
 // Reads the plan's segments in order for MHD's content-reader callback.
 struct BodyStream {
   ResponsePlan plan;
@@ -111,17 +113,25 @@ MHD_Result answer(void* cls, MHD_Connection* connection, const char* url, const 
   (void)upload_data;
   auto* impl = static_cast<HttpServer::Impl*>(cls);
   const auto started = std::chrono::steady_clock::now();
-  if (*req_cls != nullptr) {
-    // A body we already refused on the first call: drop what arrives.
-    *upload_data_size = 0;
-    return MHD_YES;
-  }
-  *req_cls = impl;
-  impl->counters->requests++;
-
   const std::string m = method;
   const bool has_body = !header(connection, "Content-Length").empty() && header(connection, "Content-Length") != "0";
   const bool chunked = !header(connection, "Transfer-Encoding").empty();
+  // MHD calls twice: once when the headers are in, again when the request is
+  // complete. Answering on the first call would make MHD close the connection
+  // (the request is not finished), so GET and friends answer on the second; a
+  // request with a body is refused on the first, and its connection closed.
+  if (*req_cls == nullptr && !(has_body || chunked)) {
+    *req_cls = impl;
+    return MHD_YES;
+  }
+  if (*req_cls != nullptr && *upload_data_size != 0) {
+    *upload_data_size = 0;  // a body we refused: drop what arrives
+    return MHD_YES;
+  }
+  if (*req_cls == &kRefused) return MHD_YES;
+  *req_cls = (has_body || chunked) ? const_cast<int*>(&kRefused) : static_cast<void*>(impl);
+  impl->counters->requests++;
+
   Resource resource;
   ResponsePlan plan;
   PlanOptions plan_options;
@@ -248,13 +258,13 @@ Result<std::unique_ptr<HttpServer>> HttpServer::start(const ServerOptions& optio
   // The connection's memory pool holds the request line and headers (and MHD's
   // own bookkeeping); a request that does not fit is answered 431 or 414.
   const std::size_t pool = options.max_header_bytes + 4096;
-  impl->daemon =
-      MHD_start_daemon(flags, options.port, nullptr, nullptr, &answer, impl.get(), MHD_OPTION_SOCK_ADDR, &addr,
-                       MHD_OPTION_THREAD_POOL_SIZE, threads, MHD_OPTION_CONNECTION_LIMIT, options.max_connections,
-                       MHD_OPTION_CONNECTION_TIMEOUT, options.idle_timeout_seconds, MHD_OPTION_CONNECTION_MEMORY_LIMIT,
-                       pool, MHD_OPTION_UNESCAPE_CALLBACK, &keep_escaped, nullptr, MHD_OPTION_NOTIFY_CONNECTION,
-                       &notify_connection, nullptr, MHD_OPTION_EXTERNAL_LOGGER, &log_library_message, impl.get(),
-                       MHD_OPTION_STRICT_FOR_CLIENT, 1, MHD_OPTION_LISTEN_BACKLOG_SIZE, 128, MHD_OPTION_END);
+  impl->daemon = MHD_start_daemon(flags, options.port, nullptr, nullptr, &answer, impl.get(),
+                                  MHD_OPTION_EXTERNAL_LOGGER, &log_library_message, impl.get(), MHD_OPTION_SOCK_ADDR,
+                                  &addr, MHD_OPTION_THREAD_POOL_SIZE, threads, MHD_OPTION_CONNECTION_LIMIT,
+                                  options.max_connections, MHD_OPTION_CONNECTION_TIMEOUT, options.idle_timeout_seconds,
+                                  MHD_OPTION_CONNECTION_MEMORY_LIMIT, pool, MHD_OPTION_UNESCAPE_CALLBACK, &keep_escaped,
+                                  nullptr, MHD_OPTION_NOTIFY_CONNECTION, &notify_connection, nullptr,
+                                  MHD_OPTION_STRICT_FOR_CLIENT, 1, MHD_OPTION_LISTEN_BACKLOG_SIZE, 128, MHD_OPTION_END);
   if (!impl->daemon) {
     return io_error("cannot listen on " + options.bind + " port " + std::to_string(options.port) +
                     " (in use, or not an address of this machine?)");
