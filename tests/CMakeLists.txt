@@ -28,6 +28,9 @@ add_test(NAME cli_tools COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
          $<TARGET_FILE:brick-convert> $<TARGET_FILE:brick-inspect> $<TARGET_FILE:brick-rebrick>
          $<TARGET_FILE:brick-view> $<TARGET_FILE:brick-bench>)
 
+# brick-serve and brick-export (tools/serve, tools/export).
+add_subdirectory(serve)
+
 # The JavaScript reader (web/reader) against these tools, with Node's own test runner; its
 # npm packages come from scripts/setup.sh (setup_node.sh). Not in sanitizer builds: it
 # checks the JavaScript, against the Release tools.
