@@ -45,5 +45,5 @@ if(NOT BRICKFMT_SANITIZE)
     message(WARNING "node not found: the js_reader test fails until scripts/setup.sh has installed Node.js")
   endif()
   set_tests_properties(js_reader PROPERTIES TIMEOUT 900 ENVIRONMENT
-    "BRICK_CONVERT=$<TARGET_FILE:brick-convert>;BRICK_INSPECT=$<TARGET_FILE:brick-inspect>")
+    "BRICK_CONVERT=$<TARGET_FILE:brick-convert>;BRICK_INSPECT=$<TARGET_FILE:brick-inspect>;BRICK_SERVE=$<TARGET_FILE:brick-serve>")
 endif()

@@ -1,7 +1,8 @@
 // The reader in a real browser: Debian's headless Chromium loads a page that imports the
 // package through an import map (no bundler), opens .brick files over HTTP Range requests,
 // reads every brick (zstd, lz4hc, bzip2, quantised) and POSTs the XXH3 of each back; they
-// must equal what the reader computes in Node from the same files.
+// must equal what the reader computes in Node from the same files. One file comes from
+// brick-serve on another port (another origin), as the viewer of issue 15 will read it.
 import assert from 'node:assert/strict';
 import { spawn, spawnSync } from 'node:child_process';
 import { symlinkSync, writeFileSync } from 'node:fs';
@@ -10,7 +11,7 @@ import { fileURLToPath } from 'node:url';
 import { test } from 'node:test';
 import { xxh3 } from '../src/index.js';
 import { openBrickFile } from '../src/node.js';
-import { bytesOf, convert, scratchDir, serve, writeRaw } from './helpers.js';
+import { bytesOf, convert, scratchDir, serve, startBrickServe, writeRaw } from './helpers.js';
 
 const reader = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 
@@ -35,8 +36,8 @@ const PAGE = (files) => `<!doctype html>
   try {
     const { BrickFile, xxh3 } = await import('/reader/src/index.js');
     const out = {};
-    for (const name of ${JSON.stringify(files)}) {
-      const f = await BrickFile.open(new URL(name, location.href));
+    for (const [name, url] of ${JSON.stringify(files)}) {
+      const f = await BrickFile.open(new URL(url, location.href));
       const opened = f.source.stats.requests;
       const list = f.levels.flatMap((lv) => f.bricks(lv.level).map((r) => [lv.level, [r.x, r.y, r.z]]));
       const bricks = await f.readBricks(list, { ghosts: name.includes('lz4') });
@@ -64,7 +65,11 @@ test('browser: headless Chromium reads zstd, lz4hc, bzip2 and quantised files ov
     writeRaw(join(dir, 'in.raw'), type, c, dims, { seed: 9, specials: !name.startsWith('quant') });
     convert([join(dir, 'in.raw'), '--dims', dims.join(','), '--type', type, '--components', String(c), '-o', join(dir, name), ...opts]);
   }
-  writeFileSync(join(dir, 'page.html'), PAGE(Object.keys(files)));
+  // The last one from brick-serve: another origin, so CORS and Content-Range exposure count.
+  const served = await startBrickServe(t, [join(dir, 'zstd.brick')]);
+  const urls = Object.keys(files).map((n) => [n, n]);
+  urls.push(['cross-origin zstd.brick', served.datasets[0].file]);
+  writeFileSync(join(dir, 'page.html'), PAGE(urls));
   let resolveResult;
   const result = new Promise((ok) => (resolveResult = ok));
   const { base } = await serve(t, dir, 'range', { onPost: (_, body) => resolveResult(JSON.parse(body)) });
@@ -86,8 +91,8 @@ test('browser: headless Chromium reads zstd, lz4hc, bzip2 and quantised files ov
   const early = exited.then((code) => { throw new Error(`Chromium exited (${code}) before reporting: ${stderr.slice(-2000)}`); });
   const out = await Promise.race([result, timeout, early]);
   assert.equal(out.error, undefined, out.error);
-  for (const name of Object.keys(files)) {
-    const f = await openBrickFile(join(dir, name));
+  for (const [name] of urls) {
+    const f = await openBrickFile(join(dir, name.replace('cross-origin ', '')));
     const sums = [];
     for (const lv of f.levels) {
       for (const r of f.bricks(lv.level)) {

@@ -1,6 +1,6 @@
 // Shared by the tests: the C++ tools (the reference), a scratch directory, raw inputs
 // with extreme values, and a JSON reader that keeps 64-bit integers exact.
-import { spawnSync } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import { createServer } from 'node:http';
 import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -14,6 +14,7 @@ const root = resolve(dirname(fileURLToPath(import.meta.url)), '../../..');
 export const tools = {
   convert: process.env.BRICK_CONVERT ?? join(root, 'build/tools/converter/brick-convert'),
   inspect: process.env.BRICK_INSPECT ?? join(root, 'build/tools/inspect/brick-inspect'),
+  serve: process.env.BRICK_SERVE ?? join(root, 'build/tools/serve/brick-serve'),
 };
 for (const [name, path] of Object.entries(tools)) {
   if (!existsSync(path)) throw new Error(`brick-${name} not found at ${path}: build first (scripts/build.sh build)`);
@@ -211,4 +212,28 @@ function contentType(url) {
   if (/\.html(\?|$)/.test(url)) return 'text/html';
   if (/\.wasm(\?|$)/.test(url)) return 'application/wasm';
   return 'application/octet-stream';
+}
+
+// Starts brick-serve on a free loopback port for `paths`; resolves to its start-up JSON
+// (`url`, `datasets`). Stopped when the test ends.
+export async function startBrickServe(t, paths) {
+  const child = spawn(tools.serve, [...paths, '--port', '0', '--json'], { stdio: ['ignore', 'pipe', 'pipe'] });
+  t.after(() => child.kill('SIGTERM'));
+  let out = '';
+  let err = '';
+  child.stderr.on('data', (d) => (err += d));
+  return new Promise((ok, fail) => {
+    child.stdout.on('data', (d) => {
+      out += d;
+      const line = out.split('\n')[0];
+      if (out.includes('\n')) {
+        try {
+          ok(JSON.parse(line));
+        } catch (e) {
+          fail(new Error(`brick-serve printed ${line}: ${e.message}`));
+        }
+      }
+    });
+    child.on('exit', (code) => fail(new Error(`brick-serve exited (${code}): ${err}`)));
+  });
 }

@@ -8,7 +8,7 @@ import { join } from 'node:path';
 import { test } from 'node:test';
 import { BrickFile, IoError } from '../src/index.js';
 import { openBrickFile } from '../src/node.js';
-import { bytesOf, convert, equalBytes, scratchDir, serve, writeRaw } from './helpers.js';
+import { bytesOf, convert, equalBytes, scratchDir, serve, startBrickServe, writeRaw } from './helpers.js';
 
 // Runs of payloads adjacent on disk among `recs` (what one request each should cover).
 function adjacentRuns(recs) {
@@ -110,4 +110,29 @@ test('http: a server that ignores Range, a missing file and a short body are I/O
   await assert.rejects(BrickFile.open(ok.base + 'missing.brick'), (e) => e.code === 'io' && /404/.test(e.message));
   const short = await serve(t, dir, 'short');
   await assert.rejects(BrickFile.open(short.base + 'v.brick'), (e) => e.code === 'io');
+});
+
+test('http: brick-serve (the project\'s server) serves every brick by range, with CORS for a browser', async (t) => {
+  const dir = await makeFile(t, 'hilbert');
+  const started = await startBrickServe(t, [join(dir, 'v.brick')]);
+  const url = started.datasets[0].file;
+  const f = await BrickFile.open(url);
+  assert.equal(f.source.stats.requests, 1);
+  const local = await openBrickFile(join(dir, 'v.brick'));
+  t.after(() => local.close());
+  assert.deepEqual(f.description, local.description);
+  const every = f.levels.flatMap((lv) => f.bricks(lv.level));
+  const all = await f.readBricks(every.map((r) => [r.level, [r.x, r.y, r.z]]));
+  assert.equal(f.source.stats.requests, 2, 'the whole payload region in one request');
+  for (const [i, r] of every.entries()) {
+    assert.ok(equalBytes(bytesOf(all[i]), bytesOf(await local.readBrick(r.level, [r.x, r.y, r.z]))));
+  }
+  const one = every.find((r) => !r.constant);
+  await f.readBrick(one.level, [one.x, one.y, one.z]);
+  assert.equal(f.source.stats.requests, 3);
+  // What a page on another origin needs to read Content-Range (and so the file size).
+  const res = await fetch(url, { headers: { Range: 'bytes=0-63', Origin: 'http://elsewhere.example' } });
+  assert.equal(res.status, 206);
+  assert.ok(res.headers.get('access-control-allow-origin'));
+  assert.match(res.headers.get('access-control-expose-headers') ?? '', /content-range/i);
 });
