@@ -16,40 +16,23 @@ export class BrickError extends Error {
   }
 }
 
-export class CorruptError extends BrickError {
-  constructor(message, options) {
-    super('corrupt', message, options);
-    this.name = 'CorruptError';
-  }
+// One subclass per code, so callers can test `instanceof CorruptError` or `e.code`.
+function errorClass(name, code) {
+  const Class = class extends BrickError {
+    constructor(message, options) {
+      super(code, message, options);
+      this.name = name;
+    }
+  };
+  Object.defineProperty(Class, 'name', { value: name });
+  return Class;
 }
 
-export class UnsupportedError extends BrickError {
-  constructor(message, options) {
-    super('unsupported', message, options);
-    this.name = 'UnsupportedError';
-  }
-}
-
-export class IoError extends BrickError {
-  constructor(message, options) {
-    super('io', message, options);
-    this.name = 'IoError';
-  }
-}
-
-export class InvalidArgumentError extends BrickError {
-  constructor(message, options) {
-    super('invalid-argument', message, options);
-    this.name = 'InvalidArgumentError';
-  }
-}
-
-export class OutOfMemoryError extends BrickError {
-  constructor(message, options) {
-    super('out-of-memory', message, options);
-    this.name = 'OutOfMemoryError';
-  }
-}
+export const CorruptError = errorClass('CorruptError', 'corrupt');
+export const UnsupportedError = errorClass('UnsupportedError', 'unsupported');
+export const IoError = errorClass('IoError', 'io');
+export const InvalidArgumentError = errorClass('InvalidArgumentError', 'invalid-argument');
+export const OutOfMemoryError = errorClass('OutOfMemoryError', 'out-of-memory');
 
 // The exit code brick-inspect gives for each class (tools/common/cli_common.cpp).
 export const EXIT_CODES = Object.freeze({
