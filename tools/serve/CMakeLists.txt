@@ -14,8 +14,19 @@ target_compile_options(brick_web_views PRIVATE ${BRICKFMT_WARNINGS})
 add_library(brick_serve_core STATIC catalog.cpp router.cpp web_root.cpp http_server.cpp)
 target_link_libraries(brick_serve_core PUBLIC brick_web_views PkgConfig::MICROHTTPD)
 target_compile_options(brick_serve_core PRIVATE ${BRICKFMT_WARNINGS})
+# `--web` without a directory: the installed share/brickfmt/web, else this source tree's web/.
+target_compile_definitions(brick_serve_core PRIVATE BRICKFMT_SOURCE_WEB_DIR="${PROJECT_SOURCE_DIR}/web")
 
 add_executable(brick-serve main.cpp)
 target_link_libraries(brick-serve PRIVATE brick_serve_core brick_cli CLI11::CLI11)
 target_compile_options(brick-serve PRIVATE ${BRICKFMT_WARNINGS})
 install(TARGETS brick-serve RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The browser viewer and the reader it imports, with the reader's WebAssembly codecs
+# (web/reader/node_modules, from scripts/setup_node.sh), for `brick-serve --web`.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/web/viewer/ DESTINATION ${CMAKE_INSTALL_DATADIR}/brickfmt/web/viewer
+        PATTERN node_modules EXCLUDE PATTERN test EXCLUDE PATTERN bench EXCLUDE PATTERN "package*.json" EXCLUDE)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/web/reader/src/ DESTINATION ${CMAKE_INSTALL_DATADIR}/brickfmt/web/reader/src)
+foreach(dir hash-wasm/dist numcodecs/dist bzip2-wasm)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/web/reader/node_modules/${dir}/
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/brickfmt/web/reader/node_modules/${dir} OPTIONAL)
+endforeach()

@@ -13,6 +13,10 @@
 using namespace brickcli;
 using namespace brickserve;
 
+namespace {
+constexpr const char* kBuiltinWeb = "@builtin-viewer";  // what --web without =DIR sets
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{
       "brick-serve: serve .brick files over HTTP — the files by range, and each as a virtual\n"
@@ -22,13 +26,14 @@ int main(int argc, char** argv) {
                  "  /NAME.brick                         the file (GET, HEAD, Range, ETag, CORS)\n"
                  "  /NAME/precomputed                   Neuroglancer: precomputed://http://HOST:PORT/NAME/precomputed\n"
                  "  /NAME/zarr                          OME-Zarr 0.4: zarr://http://HOST:PORT/NAME/zarr\n"
-                 "  /web/...                            files of --web DIR\n"
+                 "  /web/...                            files of --web (the viewer) or --web=DIR\n"
                  "  /  and  /_brick-serve/stats         JSON index; request and cache counters\n\n"
                  "Examples:\n"
                  "  brick-serve ct.brick                       serve one file on 127.0.0.1 (port printed)\n"
                  "  brick-serve data/ --port 8080 --log        every *.brick in data/\n"
                  "  brick-serve ct.brick --port 0 --json       print the URLs as JSON, for scripts\n"
-                 "  brick-serve ct.brick --web web/viewer      also serve a page at /web/\n\n"
+                 "  brick-serve --web ct.brick                 also the WebGL2 viewer: prints its URL per file\n"
+                 "  brick-serve ct.brick --web=site/           also the files of site/ at /web/\n\n"
                  "It runs until interrupted (Ctrl-C, SIGTERM), then exits 0.\n") +
              kExitCodeHelp);
   std::vector<std::string> paths;
@@ -53,7 +58,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1u, 3600u));
   app.add_option("--gzip", opt.gzip_level, "gzip level for virtual chunks and JSON when accepted; 0: off (1)")
       ->check(CLI::Range(0, 9));
-  app.add_option("--web", web, "serve the files of DIR at /web/ (index.html for /web/)");
+  // A flag with an optional value (--web, --web=DIR), so that `--web ct.brick` serves ct.brick.
+  app.add_flag("--web{" + std::string(kBuiltinWeb) + "}", web,
+               "serve the browser viewer at /web/viewer/ (and print its URL per file); --web=DIR: the files of DIR at "
+               "/web/ (index.html for /web/)");
   app.add_flag("--log", opt.log, "one line per request on stderr");
   app.add_flag("--json", json, "print the URLs as one JSON object on stdout when listening");
   app.add_flag("-q,--quiet", quiet, "print nothing at start-up (errors still go to stderr)");
@@ -65,6 +73,11 @@ int main(int argc, char** argv) {
   if (!cache_bytes) return fail(brickfmt::invalid_argument("--cache: not a size: '" + cache + "'"));
 
   std::optional<WebRoot> web_root;
+  if (web == kBuiltinWeb) {
+    auto dir = default_web_dir(argv[0]);
+    if (!dir) return fail(dir.status());
+    web = *dir;
+  }
   if (!web.empty()) {
     auto w = WebRoot::open(web);
     if (!w) return fail(w.status());
@@ -93,6 +106,8 @@ int main(int argc, char** argv) {
           "  %s\n    file         %s.brick\n    neuroglancer precomputed://%s/precomputed\n"
           "    ome-zarr     zarr://%s/zarr\n",
           d->name.c_str(), base.c_str(), base.c_str(), base.c_str());
+      if (web_root && web_root->has_viewer())
+        std::printf("    viewer       %s/web/viewer/?url=/%s.brick\n", router.base_url().c_str(), d->name.c_str());
       for (const auto& w : d->precomputed->warnings()) std::printf("    note: %s\n", w.c_str());
     }
     if (web_root) std::printf("  web page      %s/web/\n", router.base_url().c_str());

@@ -67,6 +67,7 @@ nlohmann::json Router::index() const {
                     {"components", desc.volume.components},
                     {"levels", d->reader->level_count()},
                     {"warnings", d->precomputed->warnings()}});
+    if (web_ && web_->has_viewer()) list.back()["viewer"] = base_url_ + "/web/viewer/?url=/" + d->name + ".brick";
   }
   nlohmann::json j = {{"url", base_url_ + "/"}, {"datasets", std::move(list)}};
   if (web_) j["web"] = base_url_ + "/web/";

@@ -18,7 +18,24 @@ brickfmt::Result<WebRoot> WebRoot::open(const std::string& dir) {
   if (!std::filesystem::is_directory(real)) return brickfmt::invalid_argument("--web " + dir + ": not a directory");
   WebRoot w;
   w.root_ = real.string();
+  w.has_viewer_ = std::filesystem::is_regular_file(real / "viewer" / "index.html", ec);
   return w;
+}
+
+brickfmt::Result<std::string> default_web_dir(const std::string& executable) {
+  std::error_code ec;
+  std::filesystem::path exe = std::filesystem::canonical("/proc/self/exe", ec);
+  if (ec) exe = std::filesystem::absolute(executable, ec);
+  std::vector<std::filesystem::path> candidates{exe.parent_path().parent_path() / "share" / "brickfmt" / "web"};
+#ifdef BRICKFMT_SOURCE_WEB_DIR
+  candidates.emplace_back(BRICKFMT_SOURCE_WEB_DIR);
+#endif
+  std::string tried;
+  for (const auto& c : candidates) {
+    if (std::filesystem::is_regular_file(c / "viewer" / "index.html", ec)) return c.string();
+    tried += (tried.empty() ? "" : ", ") + c.string();
+  }
+  return brickfmt::io_error("--web: the viewer's files are in none of " + tried + " (give --web=DIR)");
 }
 
 std::string content_type_for(const std::string& name) {

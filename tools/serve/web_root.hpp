@@ -21,10 +21,19 @@ class WebRoot {
   // `segments`: the decoded path below /web/; `directory`: the path ended in '/'.
   Resource get(const std::vector<std::string>& segments, bool directory) const;
   const std::string& root() const { return root_; }
+  // True when the root holds the browser viewer (viewer/index.html): brick-serve then
+  // prints, per file, the URL that opens it there.
+  bool has_viewer() const { return has_viewer_; }
 
  private:
   std::string root_;  // real path, no trailing '/'
+  bool has_viewer_ = false;
 };
+
+// The directory `brick-serve --web` serves when given none: the installed web
+// files (<prefix>/share/brickfmt/web, found beside the executable), else the
+// source tree's web/ (a build tree). Holds viewer/ and reader/. Errors: kIo.
+brickfmt::Result<std::string> default_web_dir(const std::string& executable);
 
 // The Content-Type for a file name's extension (text/html for .html, ...).
 std::string content_type_for(const std::string& name);

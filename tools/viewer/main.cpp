@@ -106,6 +106,7 @@ int main(int argc, char** argv) {
   int serve_ghost = -1;
   unsigned frames = 1, max_frames = 500, threads = 0, component = 0, steady_frames = 0;
   std::size_t missing_capacity = 16384;
+  std::string print_tf;
   bool shading = false, reference = false, quiet = false, json = false;
   app.add_option("input", input, "the .brick file");
   app.add_option("-o,--output", output, "the converged image (PNG); numbered per view with --frames");
@@ -141,6 +142,8 @@ int main(int argc, char** argv) {
   app.add_option("--classify", classify,
                  "PNG: each pixel by what its ray met (blue skipped, green saturated, red dense)");
   app.add_option("--stats", stats_path, "JSON: per-frame and overall numbers");
+  app.add_option("--print-tf", print_tf,
+                 "print a preset (or 'all': every preset, by name) as JSON and exit (the web viewer's table)");
   app.add_flag("--reference", reference, "render the brute-force level-0 ground truth instead");
   app.add_option("--compare", compare, "A.png [B.png]: PSNR of the rendered image against A, or of A against B")
       ->expected(1, 2);
@@ -149,6 +152,17 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "print the summary as JSON");
   app.set_version_flag("--version", version_string());
   if (auto stop = parse_command_line(app, argc, argv)) return *stop;
+  if (!print_tf.empty()) {
+    std::string out;
+    for (const std::string& name : tf_preset_list()) {
+      if (print_tf != "all" && print_tf != name) continue;
+      const std::string spec = tf_spec_json(*tf_preset(name));
+      out += print_tf == "all" ? (out.empty() ? "{" : ",") + nlohmann::json(name).dump() + ":" + spec : spec;
+    }
+    if (out.empty()) return fail(tf_preset(print_tf).status());
+    std::cout << out << (print_tf == "all" ? "}" : "") << "\n";
+    return kExitOk;
+  }
   if (input.empty()) {
     if (compare.size() == 2) return compare_files(compare[0], compare[1], json);
     return usage("give a .brick file to render (or --compare A.png B.png)");

@@ -12,6 +12,16 @@ using brickfmt::invalid_argument;
 using brickfmt::Result;
 
 const char* tf_preset_names() { return "grey, mri, ct-bone, ct-soft, fire"; }
+std::vector<std::string> tf_preset_list() { return {"grey", "mri", "ct-bone", "ct-soft", "fire"}; }
+
+std::string tf_spec_json(const TfSpec& spec) {
+  nlohmann::json points = nlohmann::json::array();
+  for (const TfPoint& q : spec.points)  // floats widen to double exactly; dump() round-trips doubles
+    points.push_back({q.x, double(q.rgba[0]), double(q.rgba[1]), double(q.rgba[2]), double(q.rgba[3])});
+  return nlohmann::json{{"domain", spec.domain == TfDomain::kNormalized ? "normalized" : "physical"},
+                        {"points", points}}
+      .dump();
+}
 
 Result<TfSpec> tf_preset(const std::string& name) {
   auto p = [](double x, float r, float g, float b, float a) { return TfPoint{x, {r, g, b, a}}; };

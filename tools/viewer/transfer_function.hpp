@@ -31,6 +31,10 @@ struct TfSpec {
 // Names: grey, mri, ct-bone, ct-soft, fire.
 brickfmt::Result<TfSpec> tf_preset(const std::string& name);
 const char* tf_preset_names();
+std::vector<std::string> tf_preset_list();  // the names above, in that order
+// {"domain": "normalized"|"physical", "points": [[x, r, g, b, a], ...]}: the form
+// parse_tf_text reads, each number exactly (what `brick-view --print-tf` writes for the web viewer).
+std::string tf_spec_json(const TfSpec& spec);
 // Text: one "x r g b a" per line (# comments), optionally a first line
 // "domain normalized|physical". JSON: {"domain": "...", "points": [[x,r,g,b,a], ...]}.
 brickfmt::Result<TfSpec> load_tf_file(const std::string& path);
