@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Node.js and npm (Debian's packages when the machine has neither), then the JavaScript
-# reader's npm dependencies exactly as locked in web/reader/package-lock.json. A set-up
-# step like apt: the tests download nothing. Idempotent; scripts/setup.sh runs it.
+# Node.js and npm (Debian's packages when the machine has neither), then the npm
+# dependencies of the JavaScript reader (web/reader) and of the viewer's browser tests
+# (web/viewer: playwright-core, which drives Debian's Chromium — it downloads no browser)
+# exactly as locked in their package-lock.json. A set-up step like apt: the tests
+# download nothing. Idempotent; scripts/setup.sh runs it.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-reader="$root/web/reader"
 
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   echo "setup: installing nodejs npm"
@@ -21,11 +22,14 @@ if [ "$major" -lt 18 ]; then
 fi
 
 # npm ci replaces node_modules wholesale; skip it when the installed tree is this lock's.
-stamp="$reader/node_modules/.brickfmt-package-lock.json"
-if [ -f "$stamp" ] && cmp -s "$stamp" "$reader/package-lock.json"; then
-  echo "setup: web/reader npm packages present (node $(node --version))"
-else
-  echo "setup: npm ci in web/reader"
-  (cd "$reader" && npm ci --no-audit --no-fund --loglevel=error)
-  cp "$reader/package-lock.json" "$stamp"
-fi
+for pkg in reader viewer; do
+  dir="$root/web/$pkg"
+  stamp="$dir/node_modules/.brickfmt-package-lock.json"
+  if [ -f "$stamp" ] && cmp -s "$stamp" "$dir/package-lock.json"; then
+    echo "setup: web/$pkg npm packages present (node $(node --version))"
+  else
+    echo "setup: npm ci in web/$pkg"
+    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
+    cp "$dir/package-lock.json" "$stamp"
+  fi
+done

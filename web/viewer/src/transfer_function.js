@@ -4,8 +4,8 @@
 // intercept) domain, tabulated at 4096 entries in double and rounded to float32
 // per entry, plus the range query empty-space skipping asks (the largest opacity
 // any value in [lo, hi] can get). The presets come from brick-view itself
-// (`brick-view --print-tf all` wrote tf_presets.json; a test keeps them equal).
-import PRESETS from './tf_presets.json' with { type: 'json' };
+// (`brick-view --print-tf all` wrote tf_presets.js; a test keeps them equal).
+import { PRESETS } from './tf_presets.js';
 
 export const TF_ENTRIES = 4096;
 export const PRESET_NAMES = Object.freeze(Object.keys(PRESETS));

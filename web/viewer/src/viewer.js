@@ -25,9 +25,13 @@ const toNumber = (v) => (typeof v === 'bigint' ? Number(v) : v);
 
 export class Viewer {
   static async open(canvas, src, settings, options = {}) {
+    console.debug('T open', performance.now());
     const file = await BrickFile.open(src, options.open ?? {});
+    console.debug('T opened', performance.now());
     const v = new Viewer(canvas, file, settings);
+    console.debug('T constructed', performance.now());
     await v._pinCoarsest();
+    console.debug('T pinned', performance.now());
     return v;
   }
 
@@ -172,7 +176,9 @@ export class Viewer {
   async step() {
     const s = this.settings;
     const t0 = performance.now();
-    const fb = this.renderer.marchFrame({ ...this.uniformsBase, camera: this.camera, perT: this.perT });
+    console.debug('T march', performance.now());
+    const fb = await this.renderer.marchFrame({ ...this.uniformsBase, camera: this.camera, perT: this.perT });
+    console.debug('T marched', performance.now());
     this.renderer.present();
     const renderMs = performance.now() - t0;
     const req = collectRequests(fb, (id) => this.levelOf(id), s.requests);
@@ -247,7 +253,7 @@ export class Viewer {
     };
   }
 
-  readImage() {
+  async readImage() {
     return this.renderer.readImage();
   }
 }

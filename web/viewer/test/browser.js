@@ -33,8 +33,10 @@ export function findChromium() {
 // group (Chromium's helpers share it; playwright starts it detached).
 export async function launch(t) {
   const executablePath = findChromium();
-  const browser = await chromium.launch({ executablePath, headless: true, args: CHROMIUM_FLAGS, timeout: 60000 });
-  const pid = browser.process()?.pid;
+  // A server, not launch(): its process is ours to kill should the protocol hang.
+  const server = await chromium.launchServer({ executablePath, headless: true, args: CHROMIUM_FLAGS, timeout: 60000 });
+  const pid = server.process()?.pid;
+  const browser = await chromium.connect(server.wsEndpoint(), { timeout: 60000 });
   const kill = () => {
     try {
       if (pid) process.kill(-pid, 'SIGKILL');
@@ -46,6 +48,7 @@ export async function launch(t) {
     t.after(async () => {
       const timer = setTimeout(kill, 10000);
       await browser.close().catch(() => {});
+      await server.close().catch(() => {});
       clearTimeout(timer);
       kill();
     });
@@ -59,26 +62,35 @@ export async function openPage(browser, url, { width = 256, height = 256 } = {})
   const page = await browser.newPage({ viewport: { width: Math.max(width + 40, 320), height: height + 160 } });
   const problems = [];
   page.on('console', (m) => {
+    if (m.type() === 'debug') console.log(m.text());
     if (m.type() === 'error' || m.type() === 'warning') problems.push(`console ${m.type()}: ${m.text()}`);
   });
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  page.on('crash', () => problems.push('the page crashed'));
   page.on('requestfailed', (r) => problems.push(`request failed: ${r.url()} ${r.failure()?.errorText}`));
   await page.goto(url);
   return { page, problems };
 }
 
-// Waits until the viewer's view has converged (or stalled, or failed); returns its summary.
-export async function settle(page, timeoutMs = 240000) {
-  await page.waitForFunction(() => ['converged', 'stalled', 'gave-up', 'error'].includes(window.brickViewer?.state), null,
-    { timeout: timeoutMs, polling: 100 });
+// Waits until the viewer's view has converged (or stalled, or failed); returns its
+// state, summary and frames. Gives up early when the page reports a problem.
+export async function settle(page, problems, timeoutMs = 240000) {
+  const end = Date.now() + timeoutMs;
+  for (;;) {
+    const state = await page.evaluate(() => window.brickViewer?.state);
+    if (['converged', 'stalled', 'gave-up', 'error'].includes(state)) break;
+    if (problems.length) throw new Error(`the page reported problems: ${problems.join('; ')}`);
+    if (Date.now() > end) throw new Error(`the viewer did not settle in ${timeoutMs / 1000} s (state ${state})`);
+    await new Promise((ok) => setTimeout(ok, 100));
+  }
   return page.evaluate(() => ({ state: window.brickViewer.state, error: window.brickViewer.error, summary: window.brickViewer.summary,
     frames: window.brickViewer.viewer?.frames.slice(-window.brickViewer.viewer.view.frames) }));
 }
 
 // The viewer's last frame as 8-bit RGB rows from the top.
 export async function readImage(page) {
-  const { width, height, data } = await page.evaluate(() => {
-    const img = window.brickViewer.viewer.readImage();
+  const { width, height, data } = await page.evaluate(async () => {
+    const img = await window.brickViewer.viewer.readImage();
     let s = '';
     for (let i = 0; i < img.rgb.length; i += 8192) s += String.fromCharCode(...img.rgb.subarray(i, i + 8192));
     return { width: img.width, height: img.height, data: btoa(s) };

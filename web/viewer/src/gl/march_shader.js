@@ -16,7 +16,12 @@
 // (first missing brick, another missing brick, first and last brick sampled; brick
 // ids + 1, 0 for none; 0xffffffff in x: unfinished without a miss).
 
-export const MARCH_FRAGMENT = (sampler) => `#version 300 es
+// One program per sampler type, mode and shading (#defines): SwiftShader compiles
+// a shader when it is first drawn, and one program holding every path took two
+// minutes to compile on 2 cores; the variants take seconds.
+export const MARCH_FRAGMENT = (sampler, mode, shading) => `#version 300 es
+#define MODE ${mode}
+#define SHADING ${shading ? 1 : 0}
 precision highp float;
 precision highp int;
 precision highp sampler2D;
@@ -36,7 +41,7 @@ uniform sampler2D uStateB;
 uniform vec3 uEye, uForward, uRight, uUp, uBoxLo, uBoxHi;
 uniform float uTanHalf, uPerT;
 uniform vec2 uSize;
-uniform int uLevelCount, uMode, uGreedy, uShading;
+uniform int uLevelCount, uGreedy, uAxes, uPairs; // 3 and 4: uniforms, so that these loops stay loops
 uniform float uIso, uErt, uFlatGradient, uValueLo, uValueScale;
 uniform ivec3 uInner, uSlotDims, uSlotGrid;
 uniform int uGhost, uPageWidth, uMaxSteps;
@@ -46,7 +51,9 @@ layout(location = 1) out vec4 oStateB;
 layout(location = 2) out vec4 oColor;
 layout(location = 3) out uvec4 oFeedback;
 
-const int DVR = 0, MIP = 1, ISO = 2;
+#define DVR 0
+#define MIP 1
+#define ISO 2
 const float ENTRIES_1 = 4095.0;
 
 struct Level { vec3 origin; float step; vec3 spacing; float ratio; vec3 inv; float endT; ivec3 dims; int base; ivec3 grid; };
@@ -136,17 +143,26 @@ void axis(float v, int o, int n, out int i0, out int i1, out float w) {
 // lerp(a, b, w) is a when w = 0 or a = b: ±Inf beside a finite voxel stays itself.
 float lerpExact(float a, float b, float w) { return (w == 0.0 || a == b) ? a : a + (b - a) * w; }
 
+// Loops with uniform bounds (uAxes = 3, uPairs = 4) keep the code SwiftShader
+// compiles small; the arithmetic is ray_sampling.hpp's, in its order.
 float trilinear(Block B, vec3 v) {
-  int x0, x1, y0, y1, z0, z1;
-  float wx, wy, wz;
-  axis(v.x, B.o.x, B.n.x, x0, x1, wx);
-  axis(v.y, B.o.y, B.n.y, y0, y1, wy);
-  axis(v.z, B.o.z, B.n.z, z0, z1, wz);
-  float c00 = lerpExact(voxel(B.at + ivec3(x0, y0, z0)), voxel(B.at + ivec3(x1, y0, z0)), wx);
-  float c10 = lerpExact(voxel(B.at + ivec3(x0, y1, z0)), voxel(B.at + ivec3(x1, y1, z0)), wx);
-  float c01 = lerpExact(voxel(B.at + ivec3(x0, y0, z1)), voxel(B.at + ivec3(x1, y0, z1)), wx);
-  float c11 = lerpExact(voxel(B.at + ivec3(x0, y1, z1)), voxel(B.at + ivec3(x1, y1, z1)), wx);
-  return lerpExact(lerpExact(c00, c10, wy), lerpExact(c01, c11, wy), wz);
+  ivec3 i0, i1;
+  vec3 w;
+  for (int a = 0; a < uAxes; ++a) {
+    int lo, hi;
+    float wa;
+    axis(v[a], B.o[a], B.n[a], lo, hi, wa);
+    i0[a] = lo;
+    i1[a] = hi;
+    w[a] = wa;
+  }
+  float c[4]; // c00, c10, c01, c11: lerps along x at (y0, z0), (y1, z0), (y0, z1), (y1, z1)
+  for (int j = 0; j < uPairs; ++j) {
+    int y = (j & 1) == 0 ? i0.y : i1.y;
+    int z = (j & 2) == 0 ? i0.z : i1.z;
+    c[j] = lerpExact(voxel(B.at + ivec3(i0.x, y, z)), voxel(B.at + ivec3(i1.x, y, z)), w.x);
+  }
+  return lerpExact(lerpExact(c[0], c[1], w.y), lerpExact(c[2], c[3], w.y), w.z);
 }
 
 // RGBA at table position u (linear between entries; NaN transparent; ends clamp).
@@ -163,7 +179,7 @@ vec4 lookupTF(float u) {
 // Phong with a headlight, two-sided: central differences one voxel either side.
 vec3 shade(Block B, Level L, vec3 v, vec3 dir, vec3 rgb) {
   vec3 g;
-  for (int a = 0; a < 3; ++a) {
+  for (int a = 0; a < uAxes; ++a) {
     vec3 lo = v, hi = v;
     lo[a] -= 1.0;
     hi[a] += 1.0;
@@ -177,9 +193,13 @@ vec3 shade(Block B, Level L, vec3 v, vec3 dir, vec3 rgb) {
 }
 
 vec3 resolveColor(vec4 A) {
-  if (uMode == MIP) return A.x == negInf() ? vec3(0.0) : lookupTF(A.x).rgb;
-  if (uMode == ISO) return A.w == 1.0 ? A.rgb : vec3(0.0);
+#if MODE == MIP
+  return A.x == negInf() ? vec3(0.0) : lookupTF(A.x).rgb;
+#elif MODE == ISO
+  return A.w == 1.0 ? A.rgb : vec3(0.0);
+#else
   return A.rgb;
+#endif
 }
 
 void main() {
@@ -199,7 +219,13 @@ void main() {
       oStateA = vec4(0.0); oStateB = vec4(0.0, 0.0, 0.0, 3.0); oColor = vec4(0.0, 0.0, 0.0, 1.0);
       return;
     }
-    A = uMode == MIP ? vec4(negInf(), 0.0, 0.0, 0.0) : uMode == ISO ? vec4(nanValue(), 0.0, 0.0, 0.0) : vec4(0.0);
+#if MODE == MIP
+    A = vec4(negInf(), 0.0, 0.0, 0.0);
+#elif MODE == ISO
+    A = vec4(nanValue(), 0.0, 0.0, 0.0);
+#else
+    A = vec4(0.0);
+#endif
     B = vec4(t0 + 0.5 * level(0).step, 0.0, 0.0, 1.0);
   }
   if (B.w >= 2.0) { // finished or outside: nothing to march
@@ -230,14 +256,19 @@ void main() {
     brickBox(L, pos, blo, bhi);
     float tBrick = boxExit(uEye, dir, blo, bhi);
     uvec4 e = pageEntry(id);
-    bool empty = uMode == MIP ? !(uintBitsToFloat(e.z) > A.x) : (e.w & 1u) != 0u;
+#if MODE == MIP
+    bool empty = !(uintBitsToFloat(e.z) > A.x);
+#else
+    bool empty = (e.w & 1u) != 0u;
+#endif
     if (empty) {
       float n = ceil((tBrick - t) / step);
       float skip = n >= 1.0 ? n : 1.0;
-      if (uMode == ISO) { // every sample in it lies on one side: its minimum stands in for the last
-        A.x = uintBitsToFloat(e.y);
-        A.y = t + (skip - 1.0) * step;
-      }
+#if MODE == ISO
+      // Every sample in it lies on one side: its minimum stands in for the last.
+      A.x = uintBitsToFloat(e.y);
+      A.y = t + (skip - 1.0) * step;
+#endif
       i += skip;
       continue;
     }
@@ -283,9 +314,10 @@ void main() {
       vec3 q = uEye + dir * t;
       vec3 v = (q - U.origin) * U.inv;
       float value = trilinear(blk, v);
-      if (uMode == MIP) {
-        if (value > A.x) A.x = value; // NaN never wins
-      } else if (uMode == ISO) {
+#if MODE == MIP
+      if (value > A.x) A.x = value; // NaN never wins
+#elif MODE == ISO
+      {
         bool crossed = !isnan(A.x) && !isnan(value) && ((A.x < uIso) != (value < uIso));
         if (!crossed) {
           A.x = value; A.y = t;
@@ -296,18 +328,23 @@ void main() {
           A = vec4(shade(blk, U, vh, dir, lookupTF(uIso).rgb), 1.0);
           done = true;
         }
-      } else {
-        vec4 c = lookupTF(value);
-        float a = c.a;
-        if (a > 0.0) {
-          if (U.ratio != 1.0) a = 1.0 - pow(1.0 - a, U.ratio);
-          vec3 rgb = uShading != 0 ? shade(blk, U, v, dir, c.rgb) : c.rgb;
-          float wgt = (1.0 - A.a) * a;
-          A.rgb += wgt * rgb;
-          A.a += wgt;
-          if (A.a >= uErt) done = true;
-        }
       }
+#else
+      vec4 c = lookupTF(value);
+      float a = c.a;
+      if (a > 0.0) {
+        if (U.ratio != 1.0) a = 1.0 - pow(1.0 - a, U.ratio);
+#if SHADING
+        vec3 rgb = shade(blk, U, v, dir, c.rgb);
+#else
+        vec3 rgb = c.rgb;
+#endif
+        float wgt = (1.0 - A.a) * a;
+        A.rgb += wgt * rgb;
+        A.a += wgt;
+        if (A.a >= uErt) done = true;
+      }
+#endif
       if (done) break;
       i += 1.0;
       t = tBase + i * step;

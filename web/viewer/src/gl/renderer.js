@@ -74,7 +74,7 @@ export class GLRenderer {
       throw new Error(`a brick slot of ${this.slotDims.join('x')} voxels does not fit a ${max3d}³ 3-D texture`);
     }
     this.vao = gl.createVertexArray();
-    this.march = program(gl, MARCH_FRAGMENT(format.sampler));
+    this.marchPrograms = new Map(); // by mode and shading, compiled when first needed
     this.reduce = program(gl, REDUCE_FRAGMENT);
     this.display = program(gl, DISPLAY_FRAGMENT);
     this._makeAtlas();
@@ -216,14 +216,16 @@ export class GLRenderer {
   }
 
   // One frame of the ray march; then the feedback, reduced and read back.
-  marchFrame(u) {
+  async marchFrame(u) {
     const gl = this.gl;
     const [w, h] = this.size;
     const src = this.state[this.current];
     const dst = 1 - this.current;
     gl.bindFramebuffer(gl.FRAMEBUFFER, this.fbos[dst]);
     gl.viewport(0, 0, w, h);
-    const { p, uniforms: m } = this.march;
+    const key = `${u.mode}/${u.shading ? 1 : 0}`;
+    if (!this.marchPrograms.has(key)) this.marchPrograms.set(key, program(gl, MARCH_FRAGMENT(this.format.sampler, u.mode, u.shading)));
+    const { p, uniforms: m } = this.marchPrograms.get(key);
     gl.useProgram(p);
     gl.bindVertexArray(this.vao);
     const units = [
@@ -249,12 +251,11 @@ export class GLRenderer {
     gl.uniform1f(m.uPerT, u.perT);
     gl.uniform2f(m.uSize, w, h);
     gl.uniform1i(m.uLevelCount, this.vol.levels.length);
-    gl.uniform1i(m.uMode, u.mode);
     gl.uniform1i(m.uGreedy, u.greedy ? 1 : 0);
-    gl.uniform1i(m.uShading, u.shading ? 1 : 0);
-    gl.uniform1f(m.uIso, u.iso);
-    gl.uniform1f(m.uErt, u.ert);
-    gl.uniform1f(m.uFlatGradient, u.flatGradient);
+    gl.uniform1i(m.uAxes, 3);
+    gl.uniform1i(m.uPairs, 4);
+    const optional = [['uIso', u.iso], ['uErt', u.ert], ['uFlatGradient', u.flatGradient]];
+    for (const [name, value] of optional) if (m[name]) gl.uniform1f(m[name], value); // not in every variant
     gl.uniform1f(m.uValueLo, u.valueLo);
     gl.uniform1f(m.uValueScale, u.valueScale);
     gl.uniform3iv(m.uInner, this.vol.inner);
@@ -280,13 +281,42 @@ export class GLRenderer {
     gl.uniform1i(r.uFeedback, 0);
     gl.uniform2i(r.uSize, this.size[0], this.size[1]);
     gl.drawArrays(gl.TRIANGLES, 0, 3);
-    const out = [0, 1, 2].map((i) => {
-      const a = new Uint32Array(tw * th * 4);
-      gl.readBuffer(gl.COLOR_ATTACHMENT0 + i);
-      gl.readPixels(0, 0, tw, th, gl.RGBA_INTEGER, gl.UNSIGNED_INT, a);
+    return this._readAsync([0, 1, 2].map((i) => ({ attachment: i, w: tw, h: th, format: gl.RGBA_INTEGER, type: gl.UNSIGNED_INT,
+      Array: Uint32Array }))).then(([first, other, used]) => ({ first, other, used }));
+  }
+
+  // readPixels into pixel-pack buffers, then a fence: the page never stalls on the GPU
+  // (a synchronous readPixels does, and WebGL warns about it).
+  async _readAsync(reads) {
+    const gl = this.gl;
+    const buffers = reads.map((r) => {
+      const b = gl.createBuffer();
+      const bytes = r.w * r.h * 4 * r.Array.BYTES_PER_ELEMENT;
+      gl.bindBuffer(gl.PIXEL_PACK_BUFFER, b);
+      gl.bufferData(gl.PIXEL_PACK_BUFFER, bytes, gl.STREAM_READ);
+      gl.readBuffer(gl.COLOR_ATTACHMENT0 + r.attachment);
+      gl.readPixels(0, 0, r.w, r.h, r.format, r.type, 0);
+      return b;
+    });
+    gl.bindBuffer(gl.PIXEL_PACK_BUFFER, null);
+    const fence = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
+    gl.flush();
+    for (;;) {
+      const s = gl.clientWaitSync(fence, 0, 0);
+      if (s === gl.ALREADY_SIGNALED || s === gl.CONDITION_SATISFIED) break;
+      if (s === gl.WAIT_FAILED) throw new Error('waiting for the GPU failed');
+      await new Promise((ok) => setTimeout(ok, 1));
+    }
+    gl.deleteSync(fence);
+    const out = reads.map((r, i) => {
+      const a = new r.Array(r.w * r.h * 4);
+      gl.bindBuffer(gl.PIXEL_PACK_BUFFER, buffers[i]);
+      gl.getBufferSubData(gl.PIXEL_PACK_BUFFER, 0, a);
+      gl.deleteBuffer(buffers[i]);
       return a;
     });
-    return { first: out[0], other: out[1], used: out[2] };
+    gl.bindBuffer(gl.PIXEL_PACK_BUFFER, null);
+    return out;
   }
 
   // Draws the last frame's colours onto the canvas.
@@ -304,13 +334,11 @@ export class GLRenderer {
 
   // The last frame as 8-bit RGB rows from the top, each channel round(255 × clamp(v, 0, 1))
   // — what brick-view writes to its PNG (spec/RENDERING.md §5).
-  readImage() {
+  async readImage() {
     const gl = this.gl;
     const [w, h] = this.size;
-    const f = new Float32Array(w * h * 4);
     gl.bindFramebuffer(gl.FRAMEBUFFER, this.fbos[this.current]);
-    gl.readBuffer(gl.COLOR_ATTACHMENT2);
-    gl.readPixels(0, 0, w, h, gl.RGBA, gl.FLOAT, f);
+    const [f] = await this._readAsync([{ attachment: 2, w, h, format: gl.RGBA, type: gl.FLOAT, Array: Float32Array }]);
     const rgb = new Uint8Array(w * h * 3);
     for (let y = 0; y < h; y++) {
       for (let x = 0; x < w; x++) {
