@@ -25,13 +25,9 @@ const toNumber = (v) => (typeof v === 'bigint' ? Number(v) : v);
 
 export class Viewer {
   static async open(canvas, src, settings, options = {}) {
-    console.debug('T open', performance.now());
     const file = await BrickFile.open(src, options.open ?? {});
-    console.debug('T opened', performance.now());
     const v = new Viewer(canvas, file, settings);
-    console.debug('T constructed', performance.now());
     await v._pinCoarsest();
-    console.debug('T pinned', performance.now());
     return v;
   }
 
@@ -176,9 +172,7 @@ export class Viewer {
   async step() {
     const s = this.settings;
     const t0 = performance.now();
-    console.debug('T march', performance.now());
     const fb = await this.renderer.marchFrame({ ...this.uniformsBase, camera: this.camera, perT: this.perT });
-    console.debug('T marched', performance.now());
     this.renderer.present();
     const renderMs = performance.now() - t0;
     const req = collectRequests(fb, (id) => this.levelOf(id), s.requests);

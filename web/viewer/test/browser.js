@@ -62,7 +62,6 @@ export async function openPage(browser, url, { width = 256, height = 256 } = {})
   const page = await browser.newPage({ viewport: { width: Math.max(width + 40, 320), height: height + 160 } });
   const problems = [];
   page.on('console', (m) => {
-    if (m.type() === 'debug') console.log(m.text());
     if (m.type() === 'error' || m.type() === 'warning') problems.push(`console ${m.type()}: ${m.text()}`);
   });
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));

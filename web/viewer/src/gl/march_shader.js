@@ -215,10 +215,6 @@ void main() {
   bool inside = clipBox(uEye, dir, t0, t1);
   oFeedback = uvec4(0u);
   if (B.w == 0.0) { // a new view: start where the ray enters the box
-    if (!inside) {
-      oStateA = vec4(0.0); oStateB = vec4(0.0, 0.0, 0.0, 3.0); oColor = vec4(0.0, 0.0, 0.0, 1.0);
-      return;
-    }
 #if MODE == MIP
     A = vec4(negInf(), 0.0, 0.0, 0.0);
 #elif MODE == ISO
@@ -226,6 +222,10 @@ void main() {
 #else
     A = vec4(0.0);
 #endif
+    if (!inside) {
+      oStateA = A; oStateB = vec4(0.0, 0.0, 0.0, 3.0); oColor = vec4(0.0, 0.0, 0.0, 1.0);
+      return;
+    }
     B = vec4(t0 + 0.5 * level(0).step, 0.0, 0.0, 1.0);
   }
   if (B.w >= 2.0) { // finished or outside: nothing to march
