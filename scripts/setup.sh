@@ -17,7 +17,7 @@ packages=(
   libgdcm-dev libgdcm-tools python3-pydicom dcmtk   # DICOM importer; gdcmconv/gdcmraw, dcmdrle and pydicom's real DICOM files, for the tests
   libmicrohttpd-dev                                 # brick-serve's HTTP/1.1 server
   python3-numpy python3-zarr python3-fsspec python3-aiohttp   # the web views read by zarr-python (over HTTP) in the tests
-  chromium-headless-shell                           # a real browser for web/reader's browser test (software rendering, no GPU)
+  chromium-headless-shell chromium                  # real browsers for web/reader's and web/viewer's tests (software WebGL, no GPU); the tests drive the headless shell
 )
 
 missing=()

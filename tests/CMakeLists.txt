@@ -46,4 +46,15 @@ if(NOT BRICKFMT_SANITIZE)
   endif()
   set_tests_properties(js_reader PROPERTIES TIMEOUT 900 ENVIRONMENT
     "BRICK_CONVERT=$<TARGET_FILE:brick-convert>;BRICK_INSPECT=$<TARGET_FILE:brick-inspect>;BRICK_SERVE=$<TARGET_FILE:brick-serve>")
+  # The WebGL2 viewer (web/viewer) in headless Chromium with software WebGL, against
+  # brick-view --reference; its page from brick-serve --web. Both cores: SwiftShader renders on them.
+  file(GLOB BRICKFMT_VIEWER_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/web/viewer/test/*.test.js)
+  if(BRICKFMT_NODE)
+    add_test(NAME js_viewer COMMAND ${BRICKFMT_NODE} --test ${BRICKFMT_VIEWER_TESTS}
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web/viewer)
+  else()
+    add_test(NAME js_viewer COMMAND ${CMAKE_COMMAND} -E false)
+  endif()
+  set_tests_properties(js_viewer PROPERTIES TIMEOUT 900 PROCESSORS 2 ENVIRONMENT
+    "BRICK_CONVERT=$<TARGET_FILE:brick-convert>;BRICK_VIEW=$<TARGET_FILE:brick-view>;BRICK_SERVE=$<TARGET_FILE:brick-serve>")
 endif()
