@@ -88,6 +88,10 @@ async function start(src) {
     return;
   }
   api.viewer = viewer;
+  if (!viewer.settings.autorun) {
+    api.state = 'ready'; // driven from outside: viewer.setView(), viewer.runToConvergence()
+    return;
+  }
   attachOrbit($('view'), viewer);
   while (mine === generation) {
     const v = viewer.view;

@@ -28,6 +28,7 @@ export const DEFAULTS = Object.freeze({
   maxFrames: 500,
   requests: 16384, // bound of the request set (brick-view's --missing-capacity)
   maxSteps: 65536, // brick visits per ray per frame before it yields to the next frame
+  autorun: true, // false: the page opens the file and waits to be driven (benchmarks)
 });
 
 export function parseSize(text) {
@@ -74,6 +75,7 @@ export function parseParams(search) {
     s.mode = get('mode');
   }
   if (get('shading') !== null) s.shading = flag(get('shading'));
+  if (get('autorun') !== null) s.autorun = flag(get('autorun'));
   if (get('iso') !== null) s.iso = number('iso', get('iso'), -Number.MAX_VALUE, Number.MAX_VALUE);
   if (get('pool') !== null) s.pool = parseSize(get('pool'));
   if (get('policy') !== null) {

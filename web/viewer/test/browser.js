@@ -59,7 +59,7 @@ export async function launch(t) {
 // A page whose console errors, warnings (WebGL reports its errors as warnings) and
 // uncaught exceptions are collected: a test fails on any of them.
 export async function openPage(browser, url, { width = 256, height = 256 } = {}) {
-  const page = await browser.newPage({ viewport: { width: Math.max(width + 40, 320), height: height + 160 } });
+  const page = await browser.newPage({ viewport: { width: width + 400, height: height + 110 } });
   const problems = [];
   page.on('console', (m) => {
     if (m.type() === 'error' || m.type() === 'warning') problems.push(`console ${m.type()}: ${m.text()}`);
