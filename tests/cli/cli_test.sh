@@ -340,8 +340,12 @@ fi
 # Interrupted conversion: exit 130, nothing under the target name, no temporaries.
 "$convert" synth:mandelbulb:384x384x384:u16 -o "$work/int.brick" -q --threads 1 2>"$work/int.err" &
 pid=$!
-sleep 1
-kill -INT "$pid"
+# A background job starts with SIGINT ignored until the tool installs its handler (slow to come on a
+# loaded machine), so one early signal can be lost: repeat it until the tool has gone.
+for _ in $(seq 1 120); do
+  sleep 0.25
+  kill -INT "$pid" 2>/dev/null || break
+done
 wait "$pid"
 rc=$?
 if [ "$rc" -ne 130 ]; then echo "FAIL: interrupted convert exit $rc, expected 130"; failures=$((failures + 1)); else passes=$((passes + 1)); fi
