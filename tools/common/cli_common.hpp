@@ -18,7 +18,7 @@ namespace brickcli {
 // Exit codes (also printed by every tool's --help).
 enum ExitCode : int {
   kExitOk = 0,
-  kExitFailure = 1,      // a check failed (e.g. --verify found damage)
+  kExitFailure = 1,      // a check failed (--check-levels found a mismatch, a view did not converge)
   kExitUsage = 2,        // bad command line or option value
   kExitIo = 3,           // the OS refused a read or write
   kExitCorrupt = 4,      // an input file is malformed, truncated or damaged
@@ -31,8 +31,8 @@ int exit_code_for(const brickfmt::Status& s);
 // Prints "TOOL: error: MESSAGE" on stderr and returns the exit code for it.
 int report_failure(const char* tool, const brickfmt::Status& s);
 inline constexpr const char* kExitCodeHelp =
-    "Exit codes: 0 ok, 1 check failed (--check-levels), 2 usage, 3 I/O error, 4 corrupt or damaged input\n"
-    "(also --verify finding damage), 5 unsupported,\n"
+    "Exit codes: 0 ok, 1 check failed (--check-levels; brick-view: a view did not converge), 2 usage,\n"
+    "3 I/O error, 4 corrupt or damaged input (also --verify finding damage), 5 unsupported,\n"
     "6 memory budget too small, 70 internal error, 130 interrupted.";
 
 // "512MiB", "2GiB", "1.5G", "4096", "64k" (k/M/G/T, with or without "iB"/"B",
@@ -64,6 +64,8 @@ class ProgressLine {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
-std::string version_string();  // "brickfmt 0.1.0 (format 1.0)"
+// "brickfmt LIBRARY-VERSION (format MAJOR.MINOR)": the library's version and the
+// format version it writes, both read from the library (never spelled out here).
+std::string version_string();
 
 }  // namespace brickcli
