@@ -1,17 +1,23 @@
-// brick-inspect's actions, one file each: describe (text/JSON), list bricks,
-// verify, extract. Each returns a Status; main maps it to an exit code.
+// brick-inspect's actions, one file each: describe and list bricks (text and
+// JSON), verify, check levels, extract. Each computes a value or returns a
+// Status; main prints the value and maps the Status to an exit code.
 #pragma once
 
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "brickfmt/reader.hpp"
+#include "brickfmt/rebrick.hpp"
 
 namespace brickinspect {
 
 nlohmann::json describe_json(const brickfmt::Reader& r);
 void print_summary(const brickfmt::Reader& r, const std::string& path);
 nlohmann::json bricks_json(const brickfmt::Reader& r);
+// The rebricked view's small-brick records (min, max, exact), computed without decoding.
+nlohmann::json rebricked_bricks_json(const brickfmt::Reader& r, const brickfmt::RebrickedView& view);
+// bricks_json as a table, one line per brick.
+void print_bricks_table(const nlohmann::json& bricks);
 nlohmann::json scalar_json(brickfmt::VoxelType t, const brickfmt::ScalarBits& s);
 
 struct VerifyResult {
@@ -31,8 +37,14 @@ struct CheckLevelsResult {
 // (lossy files: within level k's recorded bound plus level 0's).
 CheckLevelsResult check_levels(const brickfmt::Reader& r);
 
+// Level `level` as raw voxels (no ghosts), written atomically. Errors: kInvalidArgument
+// (no such level), the reader's, kIo.
 brickfmt::Status extract_level(const brickfmt::Reader& r, std::size_t level, const std::string& out);
+// One brick with its ghost shell, from the file or from a rebricked view of it, written
+// atomically. Errors: kInvalidArgument (no such level or brick), the source's, kIo.
 brickfmt::Status extract_brick(const brickfmt::Reader& r, std::size_t level, const brickfmt::Vec3u& pos,
+                               const std::string& out);
+brickfmt::Status extract_brick(const brickfmt::RebrickedView& view, std::size_t level, const brickfmt::Vec3u& pos,
                                const std::string& out);
 
 }  // namespace brickinspect

@@ -197,37 +197,79 @@ void print_summary(const Reader& r, const std::string& path) {
   }
 }
 
+namespace {
+
+// A record's "min" and "max": one value for one component, else one per component.
+void add_range(json& entry, const VolumeDesc& v, const std::array<ScalarBits, 4>& min,
+               const std::array<ScalarBits, 4>& max) {
+  json mn = json::array(), mx = json::array();
+  for (std::uint32_t c = 0; c < v.components; ++c) {
+    mn.push_back(scalar_json(v.type, min[c]));
+    mx.push_back(scalar_json(v.type, max[c]));
+  }
+  entry["min"] = v.components == 1 ? mn[0] : mn;
+  entry["max"] = v.components == 1 ? mx[0] : mx;
+}
+
+// Brick i of a level's scanline order as its grid position.
+Vec3u grid_position(std::uint64_t i, const Vec3u& g) { return {i % g[0], (i / g[0]) % g[1], i / g[0] / g[1]}; }
+
+}  // namespace
+
 json bricks_json(const Reader& r) {
-  const auto& d = r.description();
+  const VolumeDesc& v = r.description().volume;
   json out = json::array();
   for (std::size_t k = 0; k < r.level_count(); ++k) {
-    const Vec3u g = r.level(k).brick_grid;
     const auto bricks = r.bricks(k);
     for (std::uint64_t i = 0; i < bricks.size(); ++i) {
       const BrickRecord& b = bricks[i];
-      json mn = json::array(), mx = json::array();
-      for (std::uint32_t c = 0; c < d.volume.components; ++c) {
-        mn.push_back(scalar_json(d.volume.type, b.min[c]));
-        mx.push_back(scalar_json(d.volume.type, b.max[c]));
-      }
-      out.push_back({{"level", k},
-                     {"x", i % g[0]},
-                     {"y", (i / g[0]) % g[1]},
-                     {"z", i / g[0] / g[1]},
-                     {"offset", b.offset},
-                     {"stored_bytes", b.stored_bytes},
-                     {"codec", codec_name(b.codec)},
-                     {"shuffle", (b.filters & kFilterShuffle) != 0},
-                     {"quantize", (b.filters & kFilterQuantize8)    ? 8
-                                  : (b.filters & kFilterQuantize16) ? 16
-                                                                    : 0},
-                     {"constant", b.is_constant()},
-                     {"checksum", b.checksum},
-                     {"min", d.volume.components == 1 ? mn[0] : mn},
-                     {"max", d.volume.components == 1 ? mx[0] : mx}});
+      const Vec3u p = grid_position(i, r.level(k).brick_grid);
+      json e{{"level", k},
+             {"x", p[0]},
+             {"y", p[1]},
+             {"z", p[2]},
+             {"offset", b.offset},
+             {"stored_bytes", b.stored_bytes},
+             {"codec", codec_name(b.codec)},
+             {"shuffle", (b.filters & kFilterShuffle) != 0},
+             {"quantize", (b.filters & kFilterQuantize8)    ? 8
+                          : (b.filters & kFilterQuantize16) ? 16
+                                                            : 0},
+             {"constant", b.is_constant()},
+             {"checksum", b.checksum}};
+      add_range(e, v, b.min, b.max);
+      out.push_back(std::move(e));
     }
   }
   return out;
+}
+
+json rebricked_bricks_json(const Reader& r, const RebrickedView& view) {
+  const VolumeDesc& v = r.description().volume;
+  json out = json::array();
+  for (std::size_t k = 0; k < view.level_count(); ++k) {
+    const Vec3u g = view.level(k).brick_grid;
+    for (std::uint64_t i = 0; i < product(g); ++i) {
+      const Vec3u p = grid_position(i, g);
+      const RebrickedRecord rec = view.record(k, p);
+      json e{{"level", k}, {"x", p[0]}, {"y", p[1]}, {"z", p[2]}, {"exact", rec.exact}};
+      add_range(e, v, rec.min, rec.max);
+      out.push_back(std::move(e));
+    }
+  }
+  return out;
+}
+
+void print_bricks_table(const json& bricks) {
+  std::printf("%-5s %-6s %-6s %-6s %-14s %-12s %-6s %-8s %-s\n", "level", "x", "y", "z", "offset", "stored", "codec",
+              "const", "min..max");
+  for (const auto& e : bricks) {
+    std::printf("%-5d %-6llu %-6llu %-6llu %-14llu %-12llu %-6s %-8s %s..%s\n", e["level"].get<int>(),
+                (unsigned long long)e["x"].get<std::uint64_t>(), (unsigned long long)e["y"].get<std::uint64_t>(),
+                (unsigned long long)e["z"].get<std::uint64_t>(), (unsigned long long)e["offset"].get<std::uint64_t>(),
+                (unsigned long long)e["stored_bytes"].get<std::uint64_t>(), e["codec"].get<std::string>().c_str(),
+                e["constant"].get<bool>() ? "yes" : "no", e["min"].dump().c_str(), e["max"].dump().c_str());
+  }
 }
 
 }  // namespace brickinspect

@@ -24,18 +24,32 @@ Status extract_level(const Reader& r, std::size_t level, const std::string& out)
   return file.commit();
 }
 
-Status extract_brick(const Reader& r, std::size_t level, const Vec3u& pos, const std::string& out) {
-  if (level >= r.level_count()) return invalid_argument("level " + std::to_string(level) + " does not exist");
-  const Vec3u& g = r.level(level).brick_grid;
+namespace {
+
+// Source: a Reader or a RebrickedView (the same brick calls).
+template <class Source>
+Status extract_brick_from(const Source& src, std::size_t level, const Vec3u& pos, const std::string& out) {
+  if (level >= src.level_count()) return invalid_argument("level " + std::to_string(level) + " does not exist");
+  const Vec3u& g = src.level(level).brick_grid;
   if (pos[0] >= g[0] || pos[1] >= g[1] || pos[2] >= g[2]) {
     return invalid_argument("brick position is outside level " + std::to_string(level) + "'s grid of " +
                             std::to_string(g[0]) + "x" + std::to_string(g[1]) + "x" + std::to_string(g[2]));
   }
-  std::vector<std::byte> buf(r.brick_bytes(level, pos, true));
-  BRICKFMT_RETURN_IF_ERROR(r.read_brick(level, pos, buf, true));
+  std::vector<std::byte> buf(src.brick_bytes(level, pos, true));
+  BRICKFMT_RETURN_IF_ERROR(src.read_brick(level, pos, buf, true));
   BRICKFMT_ASSIGN_OR_RETURN(auto file, brickcli::AtomicOutput::create(out));
   BRICKFMT_RETURN_IF_ERROR(file.write(buf));
   return file.commit();
+}
+
+}  // namespace
+
+Status extract_brick(const Reader& r, std::size_t level, const Vec3u& pos, const std::string& out) {
+  return extract_brick_from(r, level, pos, out);
+}
+
+Status extract_brick(const RebrickedView& view, std::size_t level, const Vec3u& pos, const std::string& out) {
+  return extract_brick_from(view, level, pos, out);
 }
 
 }  // namespace brickinspect
