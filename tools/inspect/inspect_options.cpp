@@ -73,9 +73,7 @@ brickfmt::Result<InspectRequest> resolve_request(const InspectArgs& a) {
   r.action = action_of(a);
   r.path = a.path;
   r.output = a.output;
-  r.threads = a.common.threads;
-  r.quiet = a.common.quiet;
-  r.json = a.common.json;
+  r.common = a.common;
   if ((a.extract_level >= 0 || !a.extract_brick.empty()) && a.output.empty())
     return invalid_argument("--extract-level and --extract-brick need -o OUT.raw");
   if (!a.rebrick.empty()) {

@@ -38,8 +38,7 @@ struct InspectRequest {
   std::size_t level = 0;               // kExtractLevel, kExtractBrick
   brickfmt::Vec3u brick{0, 0, 0};      // kExtractBrick
   std::optional<RebrickSpec> rebrick;  // kExtractBrick, kBricks
-  unsigned threads = 0;
-  bool quiet = false, json = false;
+  brickcli::CommonOptions common;
 };
 
 // Errors: kInvalidArgument naming the option and what it wants.

@@ -37,7 +37,7 @@ brickfmt::Status open_rebricked(const brickfmt::Reader& r, const RebrickSpec& sp
 
 int run_extract_level(const InspectRequest& q, const brickfmt::Reader& r) {
   if (auto s = extract_level(r, q.level, q.output); !s) return fail(s);
-  if (!q.quiet && !q.json) std::fprintf(stderr, "wrote level %zu to %s\n", q.level, q.output.c_str());
+  if (!q.common.quiet && !q.common.json) std::fprintf(stderr, "wrote level %zu to %s\n", q.level, q.output.c_str());
   return kExitOk;
 }
 
@@ -45,7 +45,7 @@ int run_extract_brick(const InspectRequest& q, const brickfmt::Reader& r, const 
   const brickfmt::Status s =
       rb.view ? extract_brick(*rb.view, q.level, q.brick, q.output) : extract_brick(r, q.level, q.brick, q.output);
   if (!s) return fail(s);
-  if (!q.quiet && !q.json)
+  if (!q.common.quiet && !q.common.json)
     std::fprintf(stderr, "wrote level %zu brick (%llu,%llu,%llu) with ghosts to %s\n", q.level,
                  (unsigned long long)q.brick[0], (unsigned long long)q.brick[1], (unsigned long long)q.brick[2],
                  q.output.c_str());
@@ -57,8 +57,8 @@ void print_problems(const std::vector<std::string>& problems) {
 }
 
 int run_verify(const InspectRequest& q, const brickfmt::Reader& r) {
-  const VerifyResult res = verify_file(r, q.threads, q.quiet || q.json);
-  if (q.json) {
+  const VerifyResult res = verify_file(r, q.common.threads, q.common.quiet || q.common.json);
+  if (q.common.json) {
     print_json({{"file", q.path},
                 {"ok", res.problems.empty()},
                 {"bricks", res.bricks},
@@ -89,7 +89,7 @@ void print_check_levels(const InspectRequest& q, const char* filter, const Check
 int run_check_levels(const InspectRequest& q, const brickfmt::Reader& r) {
   const CheckLevelsResult res = check_levels(r);
   const char* filter = brickfmt::filter_name(r.description().filter);
-  if (q.json) {
+  if (q.common.json) {
     print_json({{"file", q.path},
                 {"ok", res.problems.empty()},
                 {"filter", filter},
@@ -107,8 +107,8 @@ int run_check_levels(const InspectRequest& q, const brickfmt::Reader& r) {
 
 int run_bricks(const InspectRequest& q, const brickfmt::Reader& r, const Rebricked& rb) {
   if (rb.view)
-    print_json(rebricked_bricks_json(r, *rb.view), q.json ? 1 : -1);
-  else if (q.json)
+    print_json(rebricked_bricks_json(r, *rb.view), q.common.json ? 1 : -1);
+  else if (q.common.json)
     print_json(bricks_json(r), 1);
   else
     print_bricks_table(bricks_json(r));
@@ -136,7 +136,7 @@ int run(const InspectRequest& q) {
     case InspectAction::kDescribe:
       break;
   }
-  if (q.json)
+  if (q.common.json)
     print_json(describe_json(r));
   else
     print_summary(r, q.path);

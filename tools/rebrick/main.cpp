@@ -39,7 +39,7 @@ brickfmt::Result<std::uint64_t> cache_bytes_for(const brickfmt::Reader& reader, 
 
 void print_report(const RebrickRequest& r, const brickfmt::BuildReport& report, const brickfmt::CacheCounters& c,
                   std::uint64_t cache_bytes) {
-  if (r.json) {
+  if (r.common.json) {
     print_json({{"output", r.output},
                 {"file_bytes", report.file_bytes},
                 {"seconds", report.seconds},
@@ -48,7 +48,7 @@ void print_report(const RebrickRequest& r, const brickfmt::BuildReport& report, 
                 {"stored_bytes_read", c.bytes_read},
                 {"cache_bytes", cache_bytes},
                 {"spilled_bytes", report.spilled_bytes}});
-  } else if (!r.quiet) {
+  } else if (!r.common.quiet) {
     std::fprintf(
         stderr, "wrote %s: %s, %llu bricks, %.2f s; decoded %llu stored bricks once each (%s read), cache %s\n",
         r.output.c_str(), format_bytes(report.file_bytes).c_str(), (unsigned long long)report.bricks, report.seconds,
@@ -68,7 +68,7 @@ int run(const RebrickRequest& r) {
   brickfmt::BrickFileSource source(cache, 0);
 
   install_interrupt_handler();
-  ProgressLine progress(!r.quiet && !r.json);
+  ProgressLine progress(!r.common.quiet && !r.common.json);
   opt.progress = [&](const brickfmt::BuildProgress& p) {
     if (interrupted()) return false;
     progress.update(p.slices_total ? double(p.slices_done) / double(p.slices_total) : 1.0, p.input_bytes_done,

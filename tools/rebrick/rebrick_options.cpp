@@ -121,10 +121,8 @@ brickfmt::Result<RebrickRequest> resolve_request(const RebrickArgs& a) {
   if (!a.common.memory.empty()) {
     BRICKFMT_ASSIGN_OR_RETURN(r.memory_budget, brickcli::parse_size_option("--memory", a.common.memory));
   }
-  r.threads = a.common.threads;
   r.fsync = a.fsync;
-  r.quiet = a.common.quiet;
-  r.json = a.common.json;
+  r.common = a.common;
   return r;
 }
 
@@ -137,7 +135,7 @@ brickfmt::BuildOptions build_options_for(const RebrickRequest& r, const brickfmt
   opt.layout = r.layout.value_or(d.layout);
   opt.layout_seed = r.layout ? r.seed : d.layout_seed;
   opt.sub_brick_stats = sub_brick_shapes(r, input, opt);
-  opt.threads = r.threads;
+  opt.threads = r.common.threads;
   opt.fsync = r.fsync;
   opt.extra_metadata = {{"converter", std::string("brick-rebrick ") + brickfmt::library_version()},
                         {"converter_settings", settings_text(r, opt)}};

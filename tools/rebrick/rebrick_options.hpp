@@ -45,9 +45,9 @@ struct RebrickRequest {
   std::uint64_t seed = 0;
   std::optional<brickfmt::DownsampleFilter> filter;
   SubBrickStatsRequest sub_brick_stats;
-  std::optional<std::uint64_t> memory_budget;  // the whole run's
-  unsigned threads = 0;
-  bool fsync = false, quiet = false, json = false;
+  std::optional<std::uint64_t> memory_budget;  // the whole run's (common.memory, parsed)
+  bool fsync = false;
+  brickcli::CommonOptions common;
 };
 
 // Errors: kInvalidArgument naming the option and what it wants.

@@ -27,4 +27,16 @@ Camera make_camera(const CameraSpec& spec, const V3& lo, const V3& hi) {
   return c;
 }
 
+std::vector<CameraSpec> orbit_path(const CameraSpec& start, std::uint32_t n) {
+  std::vector<CameraSpec> out(n, start);
+  for (std::uint32_t i = 0; i < n; ++i) out[i].azimuth_deg = start.azimuth_deg + 360.0 * i / n;
+  return out;
+}
+
+std::vector<CameraSpec> zoom_path(const CameraSpec& start, double zoom_to, std::uint32_t n) {
+  std::vector<CameraSpec> out(n, start);
+  for (std::uint32_t i = 1; i < n; ++i) out[i].zoom = start.zoom * std::pow(zoom_to / start.zoom, double(i) / (n - 1));
+  return out;
+}
+
 }  // namespace brickview

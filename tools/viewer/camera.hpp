@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include "brickfmt/types.hpp"
 
@@ -45,5 +46,11 @@ struct Camera {
 
 // The camera for a volume whose world box is [lo, hi].
 Camera make_camera(const CameraSpec& spec, const V3& lo, const V3& hi);
+
+// Camera paths (brick-view --frames, brick-bench's rotation and zoom-in):
+// `n` views of a full turn, azimuth start + 360° i / n;
+std::vector<CameraSpec> orbit_path(const CameraSpec& start, std::uint32_t n);
+// `n` views at start's azimuth, zoom from start's to `zoom_to` in geometric steps (n = 1: start).
+std::vector<CameraSpec> zoom_path(const CameraSpec& start, double zoom_to, std::uint32_t n);
 
 }  // namespace brickview

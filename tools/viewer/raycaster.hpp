@@ -81,6 +81,10 @@ class VolumeScene {
   std::vector<LevelFrame> frames_;
 };
 
+namespace detail {
+class FrameMarch;
+}
+
 class GuidedRenderer {
  public:
   GuidedRenderer(const brickfmt::BrickSource& source, const TransferFunction& tf, const RenderSettings& s,
@@ -99,7 +103,7 @@ class GuidedRenderer {
   const VolumeScene& scene() const { return scene_; }
 
  private:
-  struct Ray;
+  friend class detail::FrameMarch;  // marches the rays of one frame
   const brickfmt::BrickSource& source_;
   const TransferFunction& tf_;
   RenderSettings settings_;
