@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 #include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "brickfmt/rebrick.hpp"
@@ -15,13 +16,14 @@
 namespace brickbench {
 namespace {
 
-// What the child sends back: the numbers, then the error code and message.
+// What the child sends back: the error code, the numbers (plain values: they
+// cross the pipe as bytes), then the message.
 struct Wire {
   std::uint8_t code = 0;
-  double seconds = 0;
-  std::uint64_t input_bytes = 0, file_bytes = 0, payload_bytes = 0, bricks = 0, constant_bricks = 0;
+  BuildResult result;
   std::uint32_t message_bytes = 0;
 };
+static_assert(std::is_trivially_copyable_v<Wire>);
 
 void write_all(int fd, const void* data, std::size_t n) {
   const char* p = static_cast<const char*>(data);
@@ -47,7 +49,7 @@ std::string read_all(int fd) {
 }
 
 brickfmt::Status run_build(const InputSpec& input, brickfmt::BuildOptions options, const std::string& output,
-                           const std::string& note, bool progress, brickfmt::BuildReport* report) {
+                           const std::string& note, bool progress, BuildResult* result) {
   brickcli::ProgressLine line(progress);
   options.progress = [&](const brickfmt::BuildProgress& p) {
     if (brickcli::interrupted()) return false;
@@ -67,7 +69,7 @@ brickfmt::Status run_build(const InputSpec& input, brickfmt::BuildOptions option
   }
   line.finish();
   if (!r) return r.status();
-  *report = *r;
+  *result = BuildResult{r->seconds, r->input_bytes, r->file_bytes, r->payload_bytes, r->bricks, r->constant_bricks, 0};
   return brickfmt::Status::ok();
 }
 
@@ -98,16 +100,9 @@ brickfmt::Result<BuildResult> build_in_child(const InputSpec& input, const brick
   }
   if (pid == 0) {
     ::close(fds[0]);
-    brickfmt::BuildReport report;
-    const brickfmt::Status s = run_build(input, options, output, note, progress, &report);
     Wire w;
+    const brickfmt::Status s = run_build(input, options, output, note, progress, &w.result);
     w.code = static_cast<std::uint8_t>(s.code());
-    w.seconds = report.seconds;
-    w.input_bytes = report.input_bytes;
-    w.file_bytes = report.file_bytes;
-    w.payload_bytes = report.payload_bytes;
-    w.bricks = report.bricks;
-    w.constant_bricks = report.constant_bricks;
     const std::string& m = s.message();
     w.message_bytes = static_cast<std::uint32_t>(m.size());
     write_all(fds[1], &w, sizeof w);
@@ -132,13 +127,7 @@ brickfmt::Result<BuildResult> build_in_child(const InputSpec& input, const brick
     const std::string msg = bytes.substr(sizeof w, w.message_bytes);
     return brickfmt::Status(static_cast<brickfmt::ErrorCode>(w.code), msg);
   }
-  BuildResult r;
-  r.seconds = w.seconds;
-  r.input_bytes = w.input_bytes;
-  r.file_bytes = w.file_bytes;
-  r.payload_bytes = w.payload_bytes;
-  r.bricks = w.bricks;
-  r.constant_bricks = w.constant_bricks;
+  BuildResult r = w.result;
   r.peak_rss_bytes = static_cast<std::uint64_t>(ru.ru_maxrss) * 1024;
   return r;
 }

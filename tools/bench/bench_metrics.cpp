@@ -55,26 +55,20 @@ DataError compare_data(std::span<const float> lossless, std::span<const float> l
 }
 
 Recommendation recommend(std::span<const Candidate> c, double size_budget, double time_budget) {
+  // Ties on the first key go to the second, then to the first candidate.
+  auto faster = [&](std::size_t a, std::size_t b) {
+    return c[a].render_ms < c[b].render_ms || (c[a].render_ms == c[b].render_ms && c[a].file_bytes < c[b].file_bytes);
+  };
+  auto smaller = [&](std::size_t a, std::size_t b) {
+    return c[a].file_bytes < c[b].file_bytes || (c[a].file_bytes == c[b].file_bytes && c[a].render_ms < c[b].render_ms);
+  };
+  auto keep_best = [](std::optional<std::size_t>& best, std::size_t i, auto better) {
+    if (!best || better(i, *best)) best = i;
+  };
   Recommendation r;
   for (std::size_t i = 0; i < c.size(); ++i) {
-    if (c[i].file_bytes <= size_budget) {
-      if (!r.fastest_within_size) {
-        r.fastest_within_size = i;
-      } else {
-        const Candidate& b = c[*r.fastest_within_size];
-        if (c[i].render_ms < b.render_ms || (c[i].render_ms == b.render_ms && c[i].file_bytes < b.file_bytes))
-          r.fastest_within_size = i;
-      }
-    }
-    if (c[i].render_ms <= time_budget) {
-      if (!r.smallest_within_time) {
-        r.smallest_within_time = i;
-      } else {
-        const Candidate& b = c[*r.smallest_within_time];
-        if (c[i].file_bytes < b.file_bytes || (c[i].file_bytes == b.file_bytes && c[i].render_ms < b.render_ms))
-          r.smallest_within_time = i;
-      }
-    }
+    if (c[i].file_bytes <= size_budget) keep_best(r.fastest_within_size, i, faster);
+    if (c[i].render_ms <= time_budget) keep_best(r.smallest_within_time, i, smaller);
   }
   return r;
 }

@@ -46,111 +46,122 @@ std::string tick_text(double v) {
   return buf;
 }
 
-}  // namespace
+// The plot area: the value ranges shown (x as plotted: log2 on a log axis) and
+// their mapping to pixels.
+struct PlotArea {
+  bool log_x = false;
+  double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+  int pw = kWidth - kLeft - kRight, ph = kHeight - kTop - kBottom;
+  double fx(double x) const { return log_x ? std::log2(x) : x; }
+  int px(double x) const { return kLeft + int(std::lround((fx(x) - x0) / (x1 - x0) * pw)); }
+  int py(double y) const { return kTop + ph - int(std::lround((y - y0) / (y1 - y0) * ph)); }
+  bool drawable(double x, double y) const { return std::isfinite(x) && std::isfinite(y) && (!log_x || x > 0); }
+};
 
-std::string chart_font() {
-  for (const char* p : {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-                        "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf"})
-    if (std::filesystem::exists(p)) return p;
-  return "";
-}
-
-brickfmt::Status write_line_chart(const std::string& path, const LineChart& chart) {
-  const std::string font = chart_font();
-  if (font.empty())
-    return brickfmt::unsupported("no font to label the chart with: install fonts-dejavu-core (scripts/setup.sh does)");
-  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
-  auto fx = [&](double x) { return chart.log_x ? std::log2(x) : x; };
+// The ranges of every drawable point, padded. Errors: kInvalidArgument (no drawable point).
+brickfmt::Result<PlotArea> plot_area(const std::string& path, const LineChart& chart) {
+  PlotArea a;
+  a.log_x = chart.log_x;
+  a.x0 = a.y0 = std::numeric_limits<double>::infinity();
+  a.x1 = a.y1 = -a.x0;
   for (const Series& s : chart.series)
     for (auto [x, y] : s.points) {
-      if (!std::isfinite(x) || !std::isfinite(y) || (chart.log_x && !(x > 0))) continue;
-      x0 = std::min(x0, fx(x));
-      x1 = std::max(x1, fx(x));
-      y0 = std::min(y0, y);
-      y1 = std::max(y1, y);
+      if (!a.drawable(x, y)) continue;
+      a.x0 = std::min(a.x0, a.fx(x));
+      a.x1 = std::max(a.x1, a.fx(x));
+      a.y0 = std::min(a.y0, y);
+      a.y1 = std::max(a.y1, y);
     }
-  if (!(x1 >= x0)) return brickfmt::invalid_argument(path + ": a chart without finite points");
-  if (chart.y_from_zero && y0 > 0) y0 = 0;
-  if (x1 == x0) x0 -= 1, x1 += 1;
-  if (y1 == y0) y1 = y0 + (y0 == 0 ? 1 : std::abs(y0) * 0.1);
-  const double ypad = (y1 - y0) * 0.05, xpad = (x1 - x0) * 0.04;
-  y1 += ypad;
-  if (!chart.y_from_zero) y0 -= ypad;
-  x0 -= xpad;
-  x1 += xpad;
-  const int pw = kWidth - kLeft - kRight, ph = kHeight - kTop - kBottom;
-  auto px = [&](double x) { return kLeft + int(std::lround((fx(x) - x0) / (x1 - x0) * pw)); };
-  auto py = [&](double y) { return kTop + ph - int(std::lround((y - y0) / (y1 - y0) * ph)); };
+  if (!(a.x1 >= a.x0)) return brickfmt::invalid_argument(path + ": a chart without finite points");
+  if (chart.y_from_zero && a.y0 > 0) a.y0 = 0;
+  if (a.x1 == a.x0) a.x0 -= 1, a.x1 += 1;
+  if (a.y1 == a.y0) a.y1 = a.y0 + (a.y0 == 0 ? 1 : std::abs(a.y0) * 0.1);
+  const double ypad = (a.y1 - a.y0) * 0.05, xpad = (a.x1 - a.x0) * 0.04;
+  a.y1 += ypad;
+  if (!chart.y_from_zero) a.y0 -= ypad;
+  a.x0 -= xpad;
+  a.x1 += xpad;
+  return a;
+}
 
-  OIIO::ImageBuf img(OIIO::ImageSpec(kWidth, kHeight, 3, OIIO::TypeDesc::FLOAT));
-  const float white[3] = {1, 1, 1};
-  OIIO::ImageBufAlgo::fill(img, white);
-  auto text = [&](OIIO::ImageBuf& dst, int x, int y, const std::string& t, int size, OIIO::ImageBufAlgo::TextAlignX ax,
-                  OIIO::ImageBufAlgo::TextAlignY ay) {
+using AX = OIIO::ImageBufAlgo::TextAlignX;
+using AY = OIIO::ImageBufAlgo::TextAlignY;
+const float kWhite[3] = {1, 1, 1};
+
+// An RGB float image with the chart's font.
+struct Canvas {
+  OIIO::ImageBuf img;
+  std::string font;
+  bool text(OIIO::ImageBuf& dst, int x, int y, const std::string& t, int size, AX ax, AY ay) const {
     return OIIO::ImageBufAlgo::render_text(dst, x, y, t, size, font, kBlack, ax, ay);
-  };
-  using AX = OIIO::ImageBufAlgo::TextAlignX;
-  using AY = OIIO::ImageBufAlgo::TextAlignY;
-  // Grid and ticks.
-  if (chart.log_x) {
-    for (double e = std::ceil(x0); e <= x1; e += 1) {
-      const double v = std::pow(2, e);
-      const int x = px(v);
-      OIIO::ImageBufAlgo::render_line(img, x, kTop, x, kTop + ph, kGrey);
-      text(img, x, kTop + ph + 8, tick_text(v), 14, AX::Center, AY::Top);
-    }
+  }
+  bool text(int x, int y, const std::string& t, int size, AX ax, AY ay) { return text(img, x, y, t, size, ax, ay); }
+};
+
+// Grid lines with their tick labels (powers of two on a log axis), and the frame.
+void draw_grid(Canvas& c, const PlotArea& a) {
+  std::vector<double> xticks;
+  if (a.log_x) {
+    for (double e = std::ceil(a.x0); e <= a.x1; e += 1) xticks.push_back(std::pow(2, e));
   } else {
-    for (double v : nice_ticks(x0, x1, 6)) {
-      const int x = kLeft + int(std::lround((v - x0) / (x1 - x0) * pw));
-      OIIO::ImageBufAlgo::render_line(img, x, kTop, x, kTop + ph, kGrey);
-      text(img, x, kTop + ph + 8, tick_text(v), 14, AX::Center, AY::Top);
+    xticks = nice_ticks(a.x0, a.x1, 6);
+  }
+  for (double v : xticks) {
+    const int x = a.px(v);
+    OIIO::ImageBufAlgo::render_line(c.img, x, kTop, x, kTop + a.ph, kGrey);
+    c.text(x, kTop + a.ph + 8, tick_text(v), 14, AX::Center, AY::Top);
+  }
+  for (double v : nice_ticks(a.y0, a.y1, 6)) {
+    const int y = a.py(v);
+    OIIO::ImageBufAlgo::render_line(c.img, kLeft, y, kLeft + a.pw, y, kGrey);
+    c.text(kLeft - 8, y, tick_text(v), 14, AX::Right, AY::Center);
+  }
+  OIIO::ImageBufAlgo::render_box(c.img, kLeft, kTop, kLeft + a.pw, kTop + a.ph, kBlack);
+}
+
+// The title, the x label, the y label drawn sideways (rotated 90°). Errors: kUnsupported (no text).
+brickfmt::Status draw_labels(Canvas& c, const LineChart& chart, const PlotArea& a) {
+  if (!c.text(kLeft + a.pw / 2, 30, chart.title, 20, AX::Center, AY::Center))
+    return brickfmt::unsupported("OpenImageIO cannot render text with " + c.font);
+  c.text(kLeft + a.pw / 2, kHeight - 24, chart.x_label, 16, AX::Center, AY::Center);
+  const int w = a.ph, h = 28;
+  OIIO::ImageBuf label(OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT));
+  OIIO::ImageBufAlgo::fill(label, kWhite);
+  c.text(label, w / 2, h / 2, chart.y_label, 16, AX::Center, AY::Center);
+  OIIO::ImageBuf turned = OIIO::ImageBufAlgo::rotate270(label);
+  OIIO::ImageBufAlgo::paste(c.img, 14, kTop, 0, 0, turned);
+  return brickfmt::Status::ok();
+}
+
+// One polyline with its point marks and labels (broken at undrawable points), and its legend entry.
+void draw_series(Canvas& c, const Series& s, std::size_t i, const PlotArea& a) {
+  const float* col = kPalette[i % (sizeof kPalette / sizeof kPalette[0])];
+  bool have_prev = false;
+  int ox = 0, oy = 0;
+  for (std::size_t j = 0; j < s.points.size(); ++j) {
+    const auto [x, y] = s.points[j];
+    if (!a.drawable(x, y)) {
+      have_prev = false;
+      continue;
     }
-  }
-  for (double v : nice_ticks(y0, y1, 6)) {
-    const int y = py(v);
-    OIIO::ImageBufAlgo::render_line(img, kLeft, y, kLeft + pw, y, kGrey);
-    text(img, kLeft - 8, y, tick_text(v), 14, AX::Right, AY::Center);
-  }
-  OIIO::ImageBufAlgo::render_box(img, kLeft, kTop, kLeft + pw, kTop + ph, kBlack);
-  // Labels: the title, the x label, the y label drawn sideways (rotated 90°).
-  if (!text(img, kLeft + pw / 2, 30, chart.title, 20, AX::Center, AY::Center))
-    return brickfmt::unsupported("OpenImageIO cannot render text with " + font);
-  text(img, kLeft + pw / 2, kHeight - 24, chart.x_label, 16, AX::Center, AY::Center);
-  {
-    const int w = ph, h = 28;
-    OIIO::ImageBuf label(OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT));
-    OIIO::ImageBufAlgo::fill(label, white);
-    text(label, w / 2, h / 2, chart.y_label, 16, AX::Center, AY::Center);
-    OIIO::ImageBuf turned = OIIO::ImageBufAlgo::rotate270(label);
-    OIIO::ImageBufAlgo::paste(img, 14, kTop, 0, 0, turned);
-  }
-  // Series and legend.
-  for (std::size_t i = 0; i < chart.series.size(); ++i) {
-    const Series& s = chart.series[i];
-    const float* c = kPalette[i % (sizeof kPalette / sizeof kPalette[0])];
-    bool have_prev = false;
-    int ox = 0, oy = 0;
-    for (std::size_t j = 0; j < s.points.size(); ++j) {
-      const auto [x, y] = s.points[j];
-      if (!std::isfinite(x) || !std::isfinite(y) || (chart.log_x && !(x > 0))) {
-        have_prev = false;
-        continue;
-      }
-      const int X = px(x), Y = py(y);
-      if (have_prev) {
-        OIIO::ImageBufAlgo::render_line(img, ox, oy, X, Y, {c, 3});
-        OIIO::ImageBufAlgo::render_line(img, ox, oy + 1, X, Y + 1, {c, 3});
-      }
-      OIIO::ImageBufAlgo::render_box(img, X - 3, Y - 3, X + 3, Y + 3, {c, 3}, true);
-      if (j < s.labels.size() && !s.labels[j].empty()) text(img, X + 6, Y - 6, s.labels[j], 12, AX::Left, AY::Baseline);
-      ox = X;
-      oy = Y;
-      have_prev = true;
+    const int X = a.px(x), Y = a.py(y);
+    if (have_prev) {
+      OIIO::ImageBufAlgo::render_line(c.img, ox, oy, X, Y, {col, 3});
+      OIIO::ImageBufAlgo::render_line(c.img, ox, oy + 1, X, Y + 1, {col, 3});
     }
-    const int ly = kTop + 12 + int(i) * 24;
-    OIIO::ImageBufAlgo::render_box(img, kLeft + pw + 14, ly - 6, kLeft + pw + 34, ly + 6, {c, 3}, true);
-    text(img, kLeft + pw + 42, ly, s.name, 14, AX::Left, AY::Center);
+    OIIO::ImageBufAlgo::render_box(c.img, X - 3, Y - 3, X + 3, Y + 3, {col, 3}, true);
+    if (j < s.labels.size() && !s.labels[j].empty()) c.text(X + 6, Y - 6, s.labels[j], 12, AX::Left, AY::Baseline);
+    ox = X;
+    oy = Y;
+    have_prev = true;
   }
+  const int ly = kTop + 12 + int(i) * 24;
+  OIIO::ImageBufAlgo::render_box(c.img, kLeft + a.pw + 14, ly - 6, kLeft + a.pw + 34, ly + 6, {col, 3}, true);
+  c.text(kLeft + a.pw + 42, ly, s.name, 14, AX::Left, AY::Center);
+}
+
+// 8-bit PNG under a temporary name, then renamed into place.
+brickfmt::Status write_png_atomically(const OIIO::ImageBuf& img, const std::string& path) {
   const std::string tmp = path + ".tmp.png";
   OIIO::ImageBuf out(OIIO::ImageSpec(kWidth, kHeight, 3, OIIO::TypeDesc::UINT8));
   OIIO::ImageBufAlgo::copy(out, img, OIIO::TypeDesc::UINT8);
@@ -163,6 +174,27 @@ brickfmt::Status write_line_chart(const std::string& path, const LineChart& char
   std::filesystem::rename(tmp, path, ec);
   if (ec) return brickfmt::io_error(path + ": " + ec.message());
   return brickfmt::Status::ok();
+}
+
+}  // namespace
+
+std::string chart_font() {
+  for (const char* p : {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+                        "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf"})
+    if (std::filesystem::exists(p)) return p;
+  return "";
+}
+
+brickfmt::Status write_line_chart(const std::string& path, const LineChart& chart) {
+  Canvas c{OIIO::ImageBuf(OIIO::ImageSpec(kWidth, kHeight, 3, OIIO::TypeDesc::FLOAT)), chart_font()};
+  if (c.font.empty())
+    return brickfmt::unsupported("no font to label the chart with: install fonts-dejavu-core (scripts/setup.sh does)");
+  BRICKFMT_ASSIGN_OR_RETURN(const PlotArea area, plot_area(path, chart));
+  OIIO::ImageBufAlgo::fill(c.img, kWhite);
+  draw_grid(c, area);
+  BRICKFMT_RETURN_IF_ERROR(draw_labels(c, chart, area));
+  for (std::size_t i = 0; i < chart.series.size(); ++i) draw_series(c, chart.series[i], i, area);
+  return write_png_atomically(c.img, path);
 }
 
 }  // namespace brickbench

@@ -44,6 +44,14 @@ class RecordingSource final : public brickfmt::BrickSource {
   mutable std::vector<BrickId> order_;
 };
 
+// The rotation's first view: the default camera (azimuth 30°, elevation 20°) at the render size.
+brickview::CameraSpec first_view(const RenderConfig& c) {
+  brickview::CameraSpec s;
+  s.width = c.width;
+  s.height = c.height;
+  return s;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -52,28 +60,14 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-std::vector<brickview::CameraSpec> rotation_path(std::uint32_t n, const RenderConfig& c) {
-  std::vector<brickview::CameraSpec> out;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    brickview::CameraSpec s;
-    s.width = c.width;
-    s.height = c.height;
-    s.azimuth_deg = 30 + 360.0 * i / n;
-    out.push_back(s);
-  }
-  return out;
+std::vector<brickview::CameraSpec> rotation_views(std::uint32_t n, const RenderConfig& c) {
+  return brickview::orbit_path(first_view(c), n);
 }
 
-std::vector<brickview::CameraSpec> zoom_path(std::uint32_t n, const RenderConfig& c) {
-  std::vector<brickview::CameraSpec> out;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    brickview::CameraSpec s;
-    s.width = c.width;
-    s.height = c.height;
-    s.zoom = n > 1 ? 0.5 * std::pow(4 / 0.5, double(i) / (n - 1)) : 1;
-    out.push_back(s);
-  }
-  return out;
+std::vector<brickview::CameraSpec> zoom_in_views(std::uint32_t n, const RenderConfig& c) {
+  brickview::CameraSpec start = first_view(c);
+  start.zoom = n > 1 ? 0.5 : 1;  // one view: the rotation's first
+  return brickview::zoom_path(start, 4, n);
 }
 
 brickfmt::Result<SequenceResult> render_sequence(const brickview::VolumeOpenOptions& volume,

@@ -24,9 +24,9 @@ struct RenderConfig {
 };
 
 // rotation: `n` azimuths of a full turn (30° + 360° i / n, elevation 20°);
-// zoom-in: `n` views from zoom 0.5 to 4, geometric steps, azimuth 30°.
-std::vector<brickview::CameraSpec> rotation_path(std::uint32_t n, const RenderConfig& c);
-std::vector<brickview::CameraSpec> zoom_path(std::uint32_t n, const RenderConfig& c);
+// zoom-in: `n` views from zoom 0.5 to 4, geometric steps, azimuth 30° (one view: zoom 1).
+std::vector<brickview::CameraSpec> rotation_views(std::uint32_t n, const RenderConfig& c);
+std::vector<brickview::CameraSpec> zoom_in_views(std::uint32_t n, const RenderConfig& c);
 
 struct BrickId {
   std::size_t level = 0;

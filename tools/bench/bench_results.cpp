@@ -9,11 +9,18 @@
 
 #include "bench_metrics.hpp"
 #include "bench_plot.hpp"
+#include "enum_names.hpp"
 
 namespace brickbench {
 namespace {
 
 constexpr double kMiB = 1024.0 * 1024.0;
+
+constexpr brickcli::EnumName<RowKind> kRowKindNames[] = {{RowKind::kGrid, "grid"},
+                                                         {RowKind::kServed, "served"},
+                                                         {RowKind::kLossy, "lossy"},
+                                                         {RowKind::kLodBias, "lod-bias"},
+                                                         {RowKind::kRate, "rate"}};
 
 std::string fmt(const char* f, double v) {
   char buf[64];
@@ -65,35 +72,23 @@ nlohmann::json sequence_json(const SequenceRow& s) {
 
 }  // namespace
 
-const char* row_kind_name(RowKind k) {
-  switch (k) {
-    case RowKind::kGrid:
-      return "grid";
-    case RowKind::kServed:
-      return "served";
-    case RowKind::kLossy:
-      return "lossy";
-    case RowKind::kLodBias:
-      return "lod-bias";
-    case RowKind::kRate:
-      return "rate";
-  }
-  return "?";
+const char* row_kind_name(RowKind k) { return brickcli::name_of(kRowKindNames, k); }
+
+namespace {
+
+double ratio(const Row& r) { return r.file_bytes ? double(r.input_bytes) / double(r.file_bytes) : 0; }
+
+// "### title", then a Markdown table header of `columns` columns (the first left-aligned).
+void print_table_head(std::FILE* out, const std::string& title, const char* header, int columns) {
+  std::fprintf(out, "\n### %s\n\n%s\n", title.c_str(), header);
+  print_rule(out, columns);
 }
 
-void print_tables(std::FILE* out, const RunInfo& info, const std::vector<Row>& rows) {
-  std::fprintf(out, "## brick-bench: `%s` (%s)\n\n", info.input.c_str(), info.volume.c_str());
-  std::fprintf(out,
-               "`%s`\n\n%s, %s. Renders %ux%u, transfer function `%s`, DVR, rotation of %u views, zoom-in of %u views "
-               "(zoom 0.5 to 4), steady time = median of %u re-renders per view with its bricks resident, median over "
-               "the views.\n\n",
-               info.command.c_str(), info.machine.c_str(), info.started.c_str(), info.width, info.height,
-               info.tf.c_str(), info.rotation_views, info.zoom_views, info.steady_frames);
-  std::fprintf(out, "### Storage and build (Fig. 3.6, 3.8)\n\n");
-  std::fprintf(out,
-               "| setting | stored MiB | ratio | ghost overhead measured | formula ((b+2g)/b)^3 | build s | MB/s | "
-               "peak RSS MiB | per-level MiB (0, 1, ...) |\n");
-  print_rule(out, 9);
+void print_storage_table(std::FILE* out, const std::vector<Row>& rows) {
+  print_table_head(out, "Storage and build (Fig. 3.6, 3.8)",
+                   "| setting | stored MiB | ratio | ghost overhead measured | formula ((b+2g)/b)^3 | build s | MB/s | "
+                   "peak RSS MiB | per-level MiB (0, 1, ...) |",
+                   9);
   for (const Row& r : rows) {
     if (r.kind != RowKind::kGrid && r.kind != RowKind::kLossy) continue;
     std::string levels;
@@ -101,20 +96,22 @@ void print_tables(std::FILE* out, const RunInfo& info, const std::vector<Row>& r
       levels += (k ? " " : "") + fmt(r.level_bytes[k] >= 0.1 * kMiB ? "%.1f" : "%.3f", double(r.level_bytes[k]) / kMiB);
     const BuildResult b = r.build.value_or(BuildResult{});
     std::fprintf(out, "| %s | %.2f | %.2f | %.3f | %.3f | %.2f | %.0f | %.0f | %s |\n", r.name.c_str(),
-                 double(r.file_bytes) / kMiB, r.file_bytes ? double(r.input_bytes) / double(r.file_bytes) : 0,
-                 r.ghost_measured, r.ghost_formula, b.seconds,
+                 double(r.file_bytes) / kMiB, ratio(r), r.ghost_measured, r.ghost_formula, b.seconds,
                  b.seconds > 0 ? double(b.input_bytes) / b.seconds / 1e6 : 0, double(b.peak_rss_bytes) / kMiB,
                  levels.c_str());
   }
-  std::fprintf(out, "\n### Read: every brick the renderer paged, I/O apart from decoding (Fig. 3.7)\n\n");
-  std::fprintf(out, "Page cache %s.\n\n",
-               info.cold_possible
-                   ? "dropped before the cold pass (fdatasync + posix_fadvise DONTNEED, checked with mincore)"
-                   : "could NOT be dropped on this machine: the cold column is empty");
-  std::fprintf(out,
-               "| setting | path | bricks | stored MiB | decoded MiB | I/O cold ms | I/O warm ms | decode ms | "
-               "read+decode ms |\n");
-  print_rule(out, 9);
+}
+
+void print_read_table(std::FILE* out, const RunInfo& info, const std::vector<Row>& rows) {
+  print_table_head(
+      out, "Read: every brick the renderer paged, I/O apart from decoding (Fig. 3.7)",
+      (std::string("Page cache ") +
+       (info.cold_possible ? "dropped before the cold pass (fdatasync + posix_fadvise DONTNEED, checked with mincore)"
+                           : "could NOT be dropped on this machine: the cold column is empty") +
+       ".\n\n| setting | path | bricks | stored MiB | decoded MiB | I/O cold ms | I/O warm ms | decode ms | "
+       "read+decode ms |")
+          .c_str(),
+      9);
   for (const Row& r : rows) {
     if (r.kind != RowKind::kGrid) continue;
     using Entry = std::pair<const char*, const std::optional<SequenceRow>*>;
@@ -126,52 +123,58 @@ void print_tables(std::FILE* out, const RunInfo& info, const std::vector<Row>& r
                    x.cold ? fmt("%.1f", x.io_cold_ms).c_str() : "", x.io_warm_ms, x.decode_ms(), x.read_decode_ms);
     }
   }
-  std::fprintf(out, "\n### Render (Table 3.1, Fig. 3.4, 3.5)\n\n");
-  std::fprintf(out,
-               "| setting | bricks | rotation ms/frame | frames to converge | converge ms | working set MiB (%% of "
-               "data) | zoom-in ms/frame | frames to converge | converge ms | working set MiB (%% of data) |\n");
-  print_rule(out, 10);
+}
+
+// "MiB (percent of the data)" of a sequence's working set.
+std::string working_set_text(const SequenceResult& s) {
+  return fmt("%.1f", double(s.working_set_bytes) / kMiB) + " (" +
+         fmt("%.1f", s.dataset_bytes ? 100.0 * double(s.working_set_bytes) / double(s.dataset_bytes) : 0) + "%)";
+}
+
+void print_render_table(std::FILE* out, const std::vector<Row>& rows) {
+  print_table_head(out, "Render (Table 3.1, Fig. 3.4, 3.5)",
+                   "| setting | bricks | rotation ms/frame | frames to converge | converge ms | working set MiB (% of "
+                   "data) | zoom-in ms/frame | frames to converge | converge ms | working set MiB (% of data) |",
+                   10);
   for (const Row& r : rows) {
     if (r.kind != RowKind::kGrid && r.kind != RowKind::kServed) continue;
     if (!r.rotation || !r.zoom) continue;
     const SequenceResult& a = r.rotation->render;
     const SequenceResult& z = r.zoom->render;
-    auto ws = [](const SequenceResult& s) {
-      return fmt("%.1f", double(s.working_set_bytes) / kMiB) + " (" +
-             fmt("%.1f", s.dataset_bytes ? 100.0 * double(s.working_set_bytes) / double(s.dataset_bytes) : 0) + "%)";
-    };
     std::fprintf(out, "| %s | %s | %.1f%s | %.1f | %.0f | %s | %.1f%s | %.1f | %.0f | %s |\n", r.name.c_str(),
                  r.served ? ("served " + std::to_string(r.served) + "^3").c_str() : "stored", a.steady_ms,
-                 a.converged ? "" : " (not converged)", a.frames_per_view, a.converge_ms, ws(a).c_str(), z.steady_ms,
-                 z.converged ? "" : " (not converged)", z.frames_per_view, z.converge_ms, ws(z).c_str());
+                 a.converged ? "" : " (not converged)", a.frames_per_view, a.converge_ms, working_set_text(a).c_str(),
+                 z.steady_ms, z.converged ? "" : " (not converged)", z.frames_per_view, z.converge_ms,
+                 working_set_text(z).c_str());
   }
-  bool any_lossy = false;
-  for (const Row& r : rows) any_lossy = any_lossy || r.kind == RowKind::kLossy;
-  std::fprintf(out, "\n### Lossy against lossless (`%s`)\n\n", info.base.c_str());
+}
+
+void print_lossy_table(std::FILE* out, const RunInfo& info, const std::vector<Row>& rows) {
+  const bool any_lossy = std::any_of(rows.begin(), rows.end(), [](const Row& r) { return r.kind == RowKind::kLossy; });
+  const std::string title = "Lossy against lossless (`" + info.base + "`)";
   if (!any_lossy) {
-    std::fprintf(out, "%s\n", info.lossy_note.c_str());
-  } else {
-    std::fprintf(
-        out,
-        "| setting | stored MiB | ratio | decode MB/s (level 0) | max abs error | data PSNR dB | image PSNR dB |\n");
-    print_rule(out, 7);
-    for (const Row& r : rows) {
-      if (r.kind == RowKind::kGrid && r.name == info.base)
-        std::fprintf(out, "| %s (lossless) | %.2f | %.2f | %.0f | 0 | inf | inf |\n", r.name.c_str(),
-                     double(r.file_bytes) / kMiB, r.file_bytes ? double(r.input_bytes) / double(r.file_bytes) : 0,
-                     r.decode_mb_s);
-      if (r.kind != RowKind::kLossy) continue;
-      std::fprintf(out, "| %s | %.2f | %.2f | %.0f | %s | %s | %s |\n", r.name.c_str(), double(r.file_bytes) / kMiB,
-                   r.file_bytes ? double(r.input_bytes) / double(r.file_bytes) : 0, r.decode_mb_s,
-                   r.data_max_abs ? fmt("%.4g", *r.data_max_abs).c_str() : "", db(r.data_psnr_db).c_str(),
-                   db(r.image_psnr_db).c_str());
-    }
+    std::fprintf(out, "\n### %s\n\n%s\n", title.c_str(), info.lossy_note.c_str());
+    return;
   }
-  std::fprintf(
-      out, "\n### Speed against image error: level-of-detail bias and sampling rate (first rotation view of `%s`)\n\n",
-      info.base.c_str());
-  std::fprintf(out, "| trade | value | ms/frame | frames to converge | working set MiB | image PSNR dB |\n");
-  print_rule(out, 6);
+  print_table_head(
+      out, title,
+      "| setting | stored MiB | ratio | decode MB/s (level 0) | max abs error | data PSNR dB | image PSNR dB |", 7);
+  for (const Row& r : rows) {
+    if (r.kind == RowKind::kGrid && r.name == info.base)
+      std::fprintf(out, "| %s (lossless) | %.2f | %.2f | %.0f | 0 | inf | inf |\n", r.name.c_str(),
+                   double(r.file_bytes) / kMiB, ratio(r), r.decode_mb_s);
+    if (r.kind != RowKind::kLossy) continue;
+    std::fprintf(out, "| %s | %.2f | %.2f | %.0f | %s | %s | %s |\n", r.name.c_str(), double(r.file_bytes) / kMiB,
+                 ratio(r), r.decode_mb_s, r.data_max_abs ? fmt("%.4g", *r.data_max_abs).c_str() : "",
+                 db(r.data_psnr_db).c_str(), db(r.image_psnr_db).c_str());
+  }
+}
+
+void print_trade_table(std::FILE* out, const RunInfo& info, const std::vector<Row>& rows) {
+  print_table_head(
+      out,
+      "Speed against image error: level-of-detail bias and sampling rate (first rotation view of `" + info.base + "`)",
+      "| trade | value | ms/frame | frames to converge | working set MiB | image PSNR dB |", 6);
   for (const Row& r : rows) {
     if (r.kind != RowKind::kLodBias && r.kind != RowKind::kRate) continue;
     if (!r.rotation) continue;
@@ -179,6 +182,23 @@ void print_tables(std::FILE* out, const RunInfo& info, const std::vector<Row>& r
     std::fprintf(out, "| %s | %g | %.1f | %.1f | %.1f | %s |\n", row_kind_name(r.kind), r.parameter, a.steady_ms,
                  a.frames_per_view, double(a.working_set_bytes) / kMiB, db(r.image_psnr_db).c_str());
   }
+}
+
+}  // namespace
+
+void print_tables(std::FILE* out, const RunInfo& info, const std::vector<Row>& rows) {
+  std::fprintf(out, "## brick-bench: `%s` (%s)\n\n", info.input.c_str(), info.volume.c_str());
+  std::fprintf(out,
+               "`%s`\n\n%s, %s. Renders %ux%u, transfer function `%s`, DVR, rotation of %u views, zoom-in of %u views "
+               "(zoom 0.5 to 4), steady time = median of %u re-renders per view with its bricks resident, median over "
+               "the views.\n",
+               info.command.c_str(), info.machine.c_str(), info.started.c_str(), info.width, info.height,
+               info.tf.c_str(), info.rotation_views, info.zoom_views, info.steady_frames);
+  print_storage_table(out, rows);
+  print_read_table(out, info, rows);
+  print_render_table(out, rows);
+  print_lossy_table(out, info, rows);
+  print_trade_table(out, info, rows);
   std::fprintf(out, "\n### Recommendation\n\n%s\n", recommendation_text(info, rows).c_str());
 }
 
@@ -235,8 +255,8 @@ std::string csv_text(const std::vector<Row>& rows) {
     for (std::size_t k = 0; k < r.level_bytes.size(); ++k) levels += (k ? ";" : "") + std::to_string(r.level_bytes[k]);
     s << row_kind_name(r.kind) << ",\"" << r.name << "\"," << r.brick << "," << r.served << "," << r.ghost << ","
       << r.codec << "," << r.layout << "," << r.parameter << "," << r.file_bytes << "," << r.input_bytes << ","
-      << (r.file_bytes ? fmt("%.4f", double(r.input_bytes) / double(r.file_bytes)) : "") << ","
-      << fmt("%.5f", r.ghost_measured) << "," << fmt("%.5f", r.ghost_formula) << ",";
+      << (r.file_bytes ? fmt("%.4f", ratio(r)) : "") << "," << fmt("%.5f", r.ghost_measured) << ","
+      << fmt("%.5f", r.ghost_formula) << ",";
     if (r.build)
       s << fmt("%.4f", r.build->seconds) << ","
         << fmt("%.2f", r.build->seconds > 0 ? double(r.build->input_bytes) / r.build->seconds / 1e6 : 0) << ","
@@ -328,99 +348,96 @@ nlohmann::json results_json(const RunInfo& info, const std::vector<Row>& rows) {
   return j;
 }
 
-brickfmt::Result<std::vector<std::string>> write_plots(const std::string& dir, const RunInfo& info,
-                                                       const std::vector<Row>& rows) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) return brickfmt::io_error(dir + ": cannot create the directory: " + ec.message());
-  std::vector<std::string> written;
-  auto emit = [&](const std::string& name, LineChart chart) -> brickfmt::Status {
-    std::size_t points = 0;
-    for (Series& s : chart.series) {
-      points += s.points.size();
-      // Against a setting (brick size, file size) lines join points in x order; a
-      // trade curve (time against error) keeps the order of its parameter.
-      if (name.find("-time-vs-") == std::string::npos) {
-        std::vector<std::size_t> order(s.points.size());
-        for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-        std::stable_sort(order.begin(), order.end(),
-                         [&](std::size_t a, std::size_t b) { return s.points[a] < s.points[b]; });
-        std::vector<std::pair<double, double>> in_order;
-        std::vector<std::string> labels;
-        for (std::size_t i : order) {
-          in_order.push_back(s.points[i]);
-          if (i < s.labels.size()) labels.push_back(s.labels[i]);
-        }
-        s.points = std::move(in_order);
-        if (!s.labels.empty()) s.labels = std::move(labels);
-      }
-    }
-    if (points == 0) return brickfmt::Status::ok();  // nothing measured for this trade
-    const std::string path = (std::filesystem::path(dir) / name).string();
-    BRICKFMT_RETURN_IF_ERROR(write_line_chart(path, chart));
-    written.push_back(path);
-    return brickfmt::Status::ok();
-  };
-  // Brick-size curves: grid rows that differ from the base only in brick size, one series per (ghost, codec, layout).
+namespace {
+
+constexpr const char* kBrickAxis = "inner brick size (voxels per axis, log2)";
+
+// Against a setting (brick size, file size) lines join points in x order; a
+// trade curve (time against error) keeps the order of its parameter.
+void sort_by_x(Series& s) {
+  std::vector<std::size_t> order(s.points.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.points[a] < s.points[b]; });
+  std::vector<std::pair<double, double>> in_order;
+  std::vector<std::string> labels;
+  for (std::size_t i : order) {
+    in_order.push_back(s.points[i]);
+    if (i < s.labels.size()) labels.push_back(s.labels[i]);
+  }
+  s.points = std::move(in_order);
+  if (!s.labels.empty()) s.labels = std::move(labels);
+}
+
+// Writes `chart` as dir/name unless nothing was measured for it.
+brickfmt::Status emit_chart(const std::string& dir, const std::string& name, LineChart chart,
+                            std::vector<std::string>* written) {
+  std::size_t points = 0;
+  for (Series& s : chart.series) {
+    points += s.points.size();
+    if (name.find("-time-vs-") == std::string::npos) sort_by_x(s);
+  }
+  if (points == 0) return brickfmt::Status::ok();
+  const std::string path = (std::filesystem::path(dir) / name).string();
+  BRICKFMT_RETURN_IF_ERROR(write_line_chart(path, chart));
+  written->push_back(path);
+  return brickfmt::Status::ok();
+}
+
+struct BrickSizeCharts {
+  LineChart size, render, build, read;
+};
+
+// Grid rows that differ only in brick size, one series per (ghost, codec, layout);
+// the rebricker's served sizes join the render chart.
+BrickSizeCharts brick_size_charts(const RunInfo& info, const std::vector<Row>& rows) {
+  BrickSizeCharts c{
+      {"Stored size against brick size: " + info.input, kBrickAxis, "stored size (MiB)", true, true, {}},
+      {"Render time against brick size (" + std::to_string(info.width) + "x" + std::to_string(info.height) + ")",
+       kBrickAxis,
+       "steady render time (ms per frame)",
+       true,
+       true,
+       {}},
+      {"Build time against brick size", kBrickAxis, "conversion time (s)", true, true, {}},
+      {"Read time of the rotation's bricks", kBrickAxis, "time (ms)", true, true, {}}};
   std::map<std::string, std::vector<const Row*>> by_rest;
   for (const Row& r : rows)
     if (r.kind == RowKind::kGrid) by_rest["g" + std::to_string(r.ghost) + " " + r.codec + " " + r.layout].push_back(&r);
-  LineChart size{"Stored size against brick size: " + info.input,
-                 "inner brick size (voxels per axis, log2)",
-                 "stored size (MiB)",
-                 true,
-                 true,
-                 {}};
-  LineChart render{
-      "Render time against brick size (" + std::to_string(info.width) + "x" + std::to_string(info.height) + ")",
-      "inner brick size (voxels per axis, log2)",
-      "steady render time (ms per frame)",
-      true,
-      true,
-      {}};
-  LineChart build{"Build time against brick size",
-                  "inner brick size (voxels per axis, log2)",
-                  "conversion time (s)",
-                  true,
-                  true,
-                  {}};
-  LineChart read{
-      "Read time of the rotation's bricks", "inner brick size (voxels per axis, log2)", "time (ms)", true, true, {}};
   for (const auto& [rest, list] : by_rest) {
     if (list.size() < 2) continue;
     Series s{rest, {}, {}}, t{rest + " rotation", {}, {}}, z{rest + " zoom-in", {}, {}}, b{rest, {}, {}};
     Series io{rest + " I/O warm", {}, {}}, cold{rest + " I/O cold", {}, {}}, dec{rest + " decode", {}, {}};
     for (const Row* r : list) {
-      s.points.push_back({double(r->brick), double(r->file_bytes) / kMiB});
-      if (r->build) b.points.push_back({double(r->brick), r->build->seconds});
-      if (r->rotation) t.points.push_back({double(r->brick), r->rotation->render.steady_ms});
-      if (r->zoom) z.points.push_back({double(r->brick), r->zoom->render.steady_ms});
+      const double x = double(r->brick);
+      s.points.push_back({x, double(r->file_bytes) / kMiB});
+      if (r->build) b.points.push_back({x, r->build->seconds});
+      if (r->rotation) t.points.push_back({x, r->rotation->render.steady_ms});
+      if (r->zoom) z.points.push_back({x, r->zoom->render.steady_ms});
       if (r->rotation && r->rotation->read) {
-        io.points.push_back({double(r->brick), r->rotation->read->io_warm_ms});
-        dec.points.push_back({double(r->brick), r->rotation->read->decode_ms()});
-        if (r->rotation->read->cold) cold.points.push_back({double(r->brick), r->rotation->read->io_cold_ms});
+        io.points.push_back({x, r->rotation->read->io_warm_ms});
+        dec.points.push_back({x, r->rotation->read->decode_ms()});
+        if (r->rotation->read->cold) cold.points.push_back({x, r->rotation->read->io_cold_ms});
       }
     }
-    size.series.push_back(s);
-    render.series.push_back(t);
-    render.series.push_back(z);
-    build.series.push_back(b);
-    read.series.push_back(io);
-    if (!cold.points.empty()) read.series.push_back(cold);
-    read.series.push_back(dec);
+    c.size.series.push_back(s);
+    c.render.series.insert(c.render.series.end(), {t, z});
+    c.build.series.push_back(b);
+    c.read.series.push_back(io);
+    if (!cold.points.empty()) c.read.series.push_back(cold);
+    c.read.series.push_back(dec);
   }
   Series served{"served by the rebricker", {}, {}};
   for (const Row& r : rows)
     if (r.kind == RowKind::kServed && r.rotation)
       served.points.push_back({double(r.served), r.rotation->render.steady_ms});
-  if (!served.points.empty()) render.series.push_back(served);
-  BRICKFMT_RETURN_IF_ERROR(emit("size-vs-brick.png", size));
-  BRICKFMT_RETURN_IF_ERROR(emit("render-vs-brick.png", render));
-  BRICKFMT_RETURN_IF_ERROR(emit("build-vs-brick.png", build));
-  BRICKFMT_RETURN_IF_ERROR(emit("read-vs-brick.png", read));
-  // Ghost overhead: measured against the formula, per ghost width over brick size.
+  if (!served.points.empty()) c.render.series.push_back(served);
+  return c;
+}
+
+// Ghost overhead: measured against the formula, per ghost width over brick size.
+LineChart ghost_chart(const std::vector<Row>& rows) {
   LineChart ghost{"Ghost overhead (Fig. 3.6): measured and ((b+2g)/b)^3",
-                  "inner brick size (voxels per axis, log2)",
+                  kBrickAxis,
                   "stored voxels per inner voxel (ratio)",
                   true,
                   false,
@@ -435,17 +452,18 @@ brickfmt::Result<std::vector<std::string>> write_plots(const std::string& dir, c
       f.points.push_back({double(r.brick), r.ghost_formula});
     }
   for (auto& [g, mf] : by_ghost) {
-    auto sort = [](Series& s) {
-      std::sort(s.points.begin(), s.points.end());
-      s.points.erase(std::unique(s.points.begin(), s.points.end()), s.points.end());
-    };
-    sort(mf.first);
-    sort(mf.second);
+    for (Series* s : {&mf.first, &mf.second}) {
+      std::sort(s->points.begin(), s->points.end());
+      s->points.erase(std::unique(s->points.begin(), s->points.end()), s->points.end());
+    }
     ghost.series.push_back(mf.first);
     ghost.series.push_back(mf.second);
   }
-  BRICKFMT_RETURN_IF_ERROR(emit("ghost-overhead.png", ghost));
-  // Lossy: size against data PSNR and image PSNR.
+  return ghost;
+}
+
+// Lossy: size against data PSNR and image PSNR.
+LineChart lossy_chart(const std::vector<Row>& rows) {
   LineChart lossy{
       "Lossy coding: size against error", "stored size (MiB)", "PSNR against lossless (dB)", false, false, {}};
   Series ld{"data PSNR", {}, {}}, li{"image PSNR", {}, {}};
@@ -459,24 +477,46 @@ brickfmt::Result<std::vector<std::string>> write_plots(const std::string& dir, c
         li.points.push_back({double(r.file_bytes) / kMiB, *r.image_psnr_db});
     }
   if (!ld.points.empty()) lossy.series = {ld, li};
-  BRICKFMT_RETURN_IF_ERROR(emit("lossy-size-vs-psnr.png", lossy));
-  for (RowKind k : {RowKind::kLodBias, RowKind::kRate}) {
-    LineChart c{std::string(k == RowKind::kLodBias ? "Level-of-detail bias" : "Sampling rate") +
-                    ": render time against image error",
-                "steady render time (ms per frame)",
-                "image PSNR against the reference (dB)",
-                false,
-                false,
-                {}};
-    Series s{k == RowKind::kLodBias ? "lod-bias" : "samples per voxel", {}, {}};
-    for (const Row& r : rows)
-      if (r.kind == k && r.rotation && r.image_psnr_db && std::isfinite(*r.image_psnr_db)) {
-        s.points.push_back({r.rotation->render.steady_ms, *r.image_psnr_db});
-        s.labels.push_back(fmt("%g", r.parameter));
-      }
-    if (!s.points.empty()) c.series.push_back(s);
-    BRICKFMT_RETURN_IF_ERROR(emit(k == RowKind::kLodBias ? "lod-bias-time-vs-psnr.png" : "rate-time-vs-psnr.png", c));
-  }
+  return lossy;
+}
+
+// Level-of-detail bias or sampling rate: render time against image error, labelled with the parameter.
+LineChart trade_chart(RowKind k, const std::vector<Row>& rows) {
+  LineChart c{std::string(k == RowKind::kLodBias ? "Level-of-detail bias" : "Sampling rate") +
+                  ": render time against image error",
+              "steady render time (ms per frame)",
+              "image PSNR against the reference (dB)",
+              false,
+              false,
+              {}};
+  Series s{k == RowKind::kLodBias ? "lod-bias" : "samples per voxel", {}, {}};
+  for (const Row& r : rows)
+    if (r.kind == k && r.rotation && r.image_psnr_db && std::isfinite(*r.image_psnr_db)) {
+      s.points.push_back({r.rotation->render.steady_ms, *r.image_psnr_db});
+      s.labels.push_back(fmt("%g", r.parameter));
+    }
+  if (!s.points.empty()) c.series.push_back(s);
+  return c;
+}
+
+}  // namespace
+
+brickfmt::Result<std::vector<std::string>> write_plots(const std::string& dir, const RunInfo& info,
+                                                       const std::vector<Row>& rows) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return brickfmt::io_error(dir + ": cannot create the directory: " + ec.message());
+  std::vector<std::string> written;
+  BrickSizeCharts b = brick_size_charts(info, rows);
+  BRICKFMT_RETURN_IF_ERROR(emit_chart(dir, "size-vs-brick.png", std::move(b.size), &written));
+  BRICKFMT_RETURN_IF_ERROR(emit_chart(dir, "render-vs-brick.png", std::move(b.render), &written));
+  BRICKFMT_RETURN_IF_ERROR(emit_chart(dir, "build-vs-brick.png", std::move(b.build), &written));
+  BRICKFMT_RETURN_IF_ERROR(emit_chart(dir, "read-vs-brick.png", std::move(b.read), &written));
+  BRICKFMT_RETURN_IF_ERROR(emit_chart(dir, "ghost-overhead.png", ghost_chart(rows), &written));
+  BRICKFMT_RETURN_IF_ERROR(emit_chart(dir, "lossy-size-vs-psnr.png", lossy_chart(rows), &written));
+  BRICKFMT_RETURN_IF_ERROR(
+      emit_chart(dir, "lod-bias-time-vs-psnr.png", trade_chart(RowKind::kLodBias, rows), &written));
+  BRICKFMT_RETURN_IF_ERROR(emit_chart(dir, "rate-time-vs-psnr.png", trade_chart(RowKind::kRate, rows), &written));
   return written;
 }
 

@@ -74,18 +74,24 @@ std::string setting_name(const brickfmt::BuildOptions& o) {
   return n + " " + brickfmt::layout_name(o.layout);
 }
 
-Setting base_setting(const SweepLists& l, const brickfmt::BuildOptions& common) {
+Setting make_setting(const brickfmt::BuildOptions& common, std::uint32_t brick, const brickfmt::CodecSpec& codec,
+                     std::uint32_t ghost, brickfmt::Layout layout) {
   Setting s;
   s.options = common;
-  const std::uint32_t b = pick<std::uint32_t>(l.bricks, 64);
-  s.options.brick_inner = {b, b, b};
-  s.options.ghost = pick<std::uint32_t>(l.ghosts, 1);
-  s.options.codec = l.codecs.front();
-  for (const auto& c : l.codecs)
-    if (c.id == brickfmt::CodecId::kLz4) s.options.codec = c;
-  s.options.layout = l.layouts.front();
+  s.options.brick_inner = {brick, brick, brick};
+  s.options.ghost = ghost;
+  s.options.codec = codec;
+  s.options.layout = layout;
   s.name = setting_name(s.options);
   return s;
+}
+
+Setting base_setting(const SweepLists& l, const brickfmt::BuildOptions& common) {
+  brickfmt::CodecSpec codec = l.codecs.front();
+  for (const auto& c : l.codecs)
+    if (c.id == brickfmt::CodecId::kLz4) codec = c;
+  return make_setting(common, pick<std::uint32_t>(l.bricks, 64), codec, pick<std::uint32_t>(l.ghosts, 1),
+                      l.layouts.front());
 }
 
 std::vector<Setting> sweep_settings(const SweepLists& l, const brickfmt::BuildOptions& common) {
@@ -93,15 +99,11 @@ std::vector<Setting> sweep_settings(const SweepLists& l, const brickfmt::BuildOp
   std::vector<Setting> out{base};
   std::set<std::string> seen{base.name};
   auto add = [&](std::uint32_t b, const brickfmt::CodecSpec& c, std::uint32_t g, brickfmt::Layout lay) {
-    Setting s = base;
-    s.options.brick_inner = {b, b, b};
-    s.options.codec = c;
-    s.options.ghost = g;
-    s.options.layout = lay;
-    s.name = setting_name(s.options);
+    Setting s = make_setting(common, b, c, g, lay);
     if (seen.insert(s.name).second) out.push_back(s);
   };
   const brickfmt::BuildOptions& o = base.options;
+  const std::uint32_t b0 = static_cast<std::uint32_t>(o.brick_inner[0]);
   if (l.full_grid) {
     for (auto lay : l.layouts)
       for (auto g : l.ghosts)
@@ -111,35 +113,49 @@ std::vector<Setting> sweep_settings(const SweepLists& l, const brickfmt::BuildOp
   }
   for (auto b : l.bricks) add(b, o.codec, o.ghost, o.layout);
   for (const auto& c : l.codecs)
-    if (!same_codec(c, o.codec)) add(o.brick_inner[0], c, o.ghost, o.layout);
-  for (auto g : l.ghosts) add(o.brick_inner[0], o.codec, g, o.layout);
-  for (auto lay : l.layouts) add(o.brick_inner[0], o.codec, o.ghost, lay);
+    if (!same_codec(c, o.codec)) add(b0, c, o.ghost, o.layout);
+  for (auto g : l.ghosts) add(b0, o.codec, g, o.layout);
+  for (auto lay : l.layouts) add(b0, o.codec, o.ghost, lay);
   return out;
 }
+
+namespace {
+
+// The lossy variants of a setting: zfp at an absolute accuracy, or quantisation then its lossless codec.
+Setting with_zfp(Setting s, double accuracy, const std::string& relative) {
+  s.lossy = true;
+  s.options.codec = brickfmt::CodecSpec{brickfmt::CodecId::kZfp, 0, accuracy};
+  s.options.quantize_bits = 0;
+  char acc[32];
+  std::snprintf(acc, sizeof acc, "%.3g", accuracy);
+  s.name = "b" + std::to_string(s.options.brick_inner[0]) + " g" + std::to_string(s.options.ghost) +
+           " zfp:accuracy=" + acc + " (" + relative + " of range) " + brickfmt::layout_name(s.options.layout);
+  return s;
+}
+
+Setting with_quantization(Setting s, std::uint32_t bits) {
+  s.lossy = true;
+  s.options.quantize_bits = bits;
+  s.name = setting_name(s.options);
+  return s;
+}
+
+}  // namespace
 
 brickfmt::Result<std::vector<Setting>> lossy_settings(const std::string& list, const Setting& base, double range) {
   std::vector<Setting> out;
   for (const std::string& item : split_list(list)) {
-    Setting s = base;
-    s.lossy = true;
     if (item.rfind("zfp:", 0) == 0) {
       char* end = nullptr;
       const double rel = std::strtod(item.c_str() + 4, &end);
       if (*end != '\0' || !(rel > 0) || !std::isfinite(rel))
         return brickfmt::invalid_argument("--lossy: '" + item + "': zfp:R needs R > 0 (accuracy R × the data range)");
-      s.options.codec = brickfmt::CodecSpec{brickfmt::CodecId::kZfp, 0, rel * (range > 0 ? range : 1)};
-      s.options.quantize_bits = 0;
-      char acc[32];
-      std::snprintf(acc, sizeof acc, "%.3g", s.options.codec.accuracy);
-      s.name = "b" + std::to_string(s.options.brick_inner[0]) + " g" + std::to_string(s.options.ghost) +
-               " zfp:accuracy=" + acc + " (" + item.substr(4) + " of range) " + brickfmt::layout_name(s.options.layout);
+      out.push_back(with_zfp(base, rel * (range > 0 ? range : 1), item.substr(4)));
     } else if (item == "quantize:8" || item == "quantize:16") {
-      s.options.quantize_bits = item == "quantize:8" ? 8 : 16;
-      s.name = setting_name(s.options);
+      out.push_back(with_quantization(base, item == "quantize:8" ? 8 : 16));
     } else {
       return brickfmt::invalid_argument("--lossy: '" + item + "' is not zfp:R, quantize:8 or quantize:16");
     }
-    out.push_back(s);
   }
   return out;
 }

@@ -30,14 +30,17 @@ std::vector<std::string> split_list(const std::string& text);
 // Errors: kInvalidArgument naming the bad item.
 brickfmt::Result<SweepLists> parse_sweep(const std::string& bricks, const std::string& codecs,
                                          const std::string& ghosts, const std::string& layouts);
-// The base: brick 64, lz4, ghost 1 when listed (else the list's first), the first layout.
+// `common` (threads, memory) with this cubic brick size, codec, ghost and layout, named.
+Setting make_setting(const brickfmt::BuildOptions& common, std::uint32_t brick, const brickfmt::CodecSpec& codec,
+                     std::uint32_t ghost, brickfmt::Layout layout);
+// The base: brick 64, lz4 and ghost 1, each where listed (else the list's first), the first layout.
 Setting base_setting(const SweepLists& lists, const brickfmt::BuildOptions& common);
 // The base first; then each list's other values with the rest at the base (or every combination).
 std::vector<Setting> sweep_settings(const SweepLists& lists, const brickfmt::BuildOptions& common);
 std::string setting_name(const brickfmt::BuildOptions& o);
 
-// Lossy items: "zfp:R" (accuracy R × the data range), "quantize:8", "quantize:16".
-// Errors: kInvalidArgument.
+// Lossy items: "zfp:R" (accuracy R × the data range), "quantize:8", "quantize:16";
+// each the base setting with that lossy step. Errors: kInvalidArgument naming the item.
 brickfmt::Result<std::vector<Setting>> lossy_settings(const std::string& list, const Setting& base, double data_range);
 
 }  // namespace brickbench
