@@ -27,6 +27,10 @@ endif()
 add_test(NAME cli_tools COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
          $<TARGET_FILE:brick-convert> $<TARGET_FILE:brick-inspect> $<TARGET_FILE:brick-rebrick>
          $<TARGET_FILE:brick-view> $<TARGET_FILE:brick-bench>)
+# Their command lines: the common options, usage errors before any file is opened or built.
+add_test(NAME cli_usage COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_usage_test.sh
+         $<TARGET_FILE:brick-convert> $<TARGET_FILE:brick-inspect> $<TARGET_FILE:brick-rebrick>
+         $<TARGET_FILE:brick-view> $<TARGET_FILE:brick-bench>)
 
 # brick-serve and brick-export (tools/serve, tools/export).
 add_subdirectory(serve)
