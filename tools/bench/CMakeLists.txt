@@ -1,6 +1,6 @@
 # brick-bench: the measurement tool, and the library of its pieces (the unit tests link it).
 add_library(brick_bench_core STATIC bench_metrics.cpp bench_build.cpp bench_render.cpp bench_read.cpp bench_plot.cpp
-            bench_results.cpp bench_sweep.cpp bench_options.cpp bench_run.cpp)
+            bench_results.cpp bench_charts.cpp bench_sweep.cpp bench_options.cpp bench_run.cpp)
 target_include_directories(brick_bench_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(brick_bench_core PUBLIC brick_render_cli brick_render brick_importers brick_cli brickfmt
                       nlohmann_json::nlohmann_json TBB::tbb PRIVATE OpenImageIO::OpenImageIO)

@@ -1,5 +1,5 @@
 // What brick-bench measured, one row per setting, and its outputs: the
-// terminal tables, CSV, JSON, the PNG charts and the recommendation.
+// terminal tables, CSV, JSON and the recommendation (the charts: bench_charts).
 #pragma once
 
 #include <cstdint>
@@ -58,8 +58,5 @@ void print_tables(std::FILE* out, const RunInfo& info, const std::vector<Row>& r
 std::string recommendation_text(const RunInfo& info, const std::vector<Row>& rows);
 std::string csv_text(const std::vector<Row>& rows);
 nlohmann::json results_json(const RunInfo& info, const std::vector<Row>& rows);
-// One chart per trade into `dir`; returns the paths written.
-brickfmt::Result<std::vector<std::string>> write_plots(const std::string& dir, const RunInfo& info,
-                                                       const std::vector<Row>& rows);
 
 }  // namespace brickbench

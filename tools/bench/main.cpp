@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "atomic_output.hpp"
+#include "bench_charts.hpp"
 #include "bench_options.hpp"
 #include "bench_results.hpp"
 #include "bench_run.hpp"
