@@ -178,7 +178,7 @@ std::string bench_help_footer() {
              "Build: each build runs in a forked child (build_file from the importer, or from a .brick input's level "
              "0);\n"
              "its wall time, input MB/s and peak RSS (wait4's ru_maxrss: the child's own) are reported.\n"
-             "Render: the viewer's RenderSession (ray-guided, pool 1GiB, frame-aware) renders a rotation (--views\n"
+             "Render: the viewer's RenderSession (ray-guided, --pool, frame-aware) renders a rotation (--views\n"
              "azimuths, elevation 20) and a zoom-in (--zoom-views, zoom 0.5 to 4) to convergence; ms/frame is the "
              "median\n"
              "over views of the median of --steady-frames re-renders with the view's bricks resident (Table 3.1).\n"
