@@ -1,8 +1,10 @@
-// Throughput of the brick payload pipeline pieces on one 64^3 uint16 brick (512 KiB) of
-// CT-like synthetic data: each codec (raw and after the shuffle filter), the shuffle
-// filter itself, the checksum, and memcpy as the ceiling; and the lossy transforms of format
-// 1.2 (zfp at a few tolerances, 8/16-bit quantisation + zstd:1) on the same brick as float32
-// (2 MiB), with the ratio and the largest error they give. BENCHMARK_MAIN lives elsewhere.
+// Throughput of the brick payload pipeline, through the public API a writer or a renderer
+// uses (brickfmt/payload.hpp), on one 64^3 uint16 brick (512 KiB) of CT-like synthetic data:
+// encode and decode with each codec, without and with the shuffle filter (the shuffle's own
+// cost is the difference of the two rows), the checksum, and memcpy as the ceiling; and the
+// lossy chains of format 1.2 (zfp at a few tolerances, 8/16-bit quantisation + zstd:1) on the
+// same brick as float32 (2 MiB), with the ratio and the largest error they give.
+// BENCHMARK_MAIN lives elsewhere.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -13,10 +15,7 @@
 #include <vector>
 
 #include "brickfmt/codec.hpp"
-#include "codec/checksum.hpp"
-#include "codec/codec.hpp"
-#include "codec/lossy.hpp"
-#include "codec/payload.hpp"
+#include "brickfmt/payload.hpp"
 
 namespace {
 
@@ -52,51 +51,49 @@ const Bytes& ct_brick() {
   return brick;
 }
 
-const Bytes& input(bool shuffled) {
-  static const Bytes filtered = [] {
-    Bytes out(ct_brick().size());
-    brickfmt::detail::shuffle_bytes(ct_brick(), out, 2);
-    return out;
-  }();
-  return shuffled ? filtered : ct_brick();
+const brickfmt::PayloadShape kU16Brick{brickfmt::VoxelType::kU16, 1, {kEdge, kEdge, kEdge}};
+
+brickfmt::CodecChain chain_of(CodecSpec spec, bool shuffled) {
+  return brickfmt::make_codec_chain(spec, shuffled ? brickfmt::ShuffleMode::kOn : brickfmt::ShuffleMode::kOff);
 }
 
-void BM_CodecCompress(benchmark::State& state, CodecSpec spec, bool shuffled) {
-  const Bytes& raw = input(shuffled);
-  Bytes packed(brickfmt::detail::compress_bound(spec, raw.size()));
+void BM_Encode(benchmark::State& state, CodecSpec spec, bool shuffled) {
+  const Bytes& raw = ct_brick();
+  const brickfmt::CodecChain chain = chain_of(spec, shuffled);
   std::size_t size = 0;
   for (auto _ : state) {
-    auto n = brickfmt::detail::compress(spec, raw, packed);
-    if (!n) state.SkipWithError(n.status().message().c_str());
-    size = n ? *n : 0;
-    benchmark::DoNotOptimize(packed.data());
+    auto e = brickfmt::encode_payload(chain, kU16Brick, raw);
+    if (!e) {
+      state.SkipWithError(e.status().message().c_str());
+      return;
+    }
+    size = e->bytes.size();
+    benchmark::DoNotOptimize(e->bytes.data());
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * raw.size()));
   state.counters["ratio"] = size ? static_cast<double>(raw.size()) / size : 0.0;
 }
 
-void BM_CodecDecompress(benchmark::State& state, CodecSpec spec, bool shuffled) {
-  const Bytes& raw = input(shuffled);
-  Bytes packed(brickfmt::detail::compress_bound(spec, raw.size()));
-  auto n = brickfmt::detail::compress(spec, raw, packed);
-  if (!n) {
-    state.SkipWithError(n.status().message().c_str());
+void BM_Decode(benchmark::State& state, CodecSpec spec, bool shuffled) {
+  const Bytes& raw = ct_brick();
+  auto e = brickfmt::encode_payload(chain_of(spec, shuffled), kU16Brick, raw);
+  if (!e) {
+    state.SkipWithError(e.status().message().c_str());
     return;
   }
-  packed.resize(*n);
   Bytes out(raw.size());
   for (auto _ : state) {
-    if (!brickfmt::detail::decompress(spec.id, packed, out)) state.SkipWithError("decode failed");
+    if (!brickfmt::decode_payload(kU16Brick, e->codec, e->filters, e->bytes, out)) state.SkipWithError("decode failed");
     benchmark::DoNotOptimize(out.data());
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * raw.size()));
 }
 
-#define BRICKFMT_CODEC_BENCH(name, id, level)                                       \
-  BENCHMARK_CAPTURE(BM_CodecCompress, name, CodecSpec{id, level}, false);           \
-  BENCHMARK_CAPTURE(BM_CodecCompress, name##_shuffled, CodecSpec{id, level}, true); \
-  BENCHMARK_CAPTURE(BM_CodecDecompress, name, CodecSpec{id, level}, false);         \
-  BENCHMARK_CAPTURE(BM_CodecDecompress, name##_shuffled, CodecSpec{id, level}, true)
+#define BRICKFMT_CODEC_BENCH(name, id, level)                                \
+  BENCHMARK_CAPTURE(BM_Encode, name, CodecSpec{id, level}, false);           \
+  BENCHMARK_CAPTURE(BM_Encode, name##_shuffled, CodecSpec{id, level}, true); \
+  BENCHMARK_CAPTURE(BM_Decode, name, CodecSpec{id, level}, false);           \
+  BENCHMARK_CAPTURE(BM_Decode, name##_shuffled, CodecSpec{id, level}, true)
 
 BRICKFMT_CODEC_BENCH(none, CodecId::kNone, 0);
 BRICKFMT_CODEC_BENCH(lz4, CodecId::kLz4, 0);
@@ -120,56 +117,43 @@ const Bytes& ct_brick_f32() {
   }();
   return brick;
 }
-const brickfmt::detail::BrickShape kF32Brick{brickfmt::VoxelType::kF32, 1, {kEdge, kEdge, kEdge}};
+const brickfmt::PayloadShape kF32Brick{brickfmt::VoxelType::kF32, 1, {kEdge, kEdge, kEdge}};
 
-// Stored bytes as the writer makes them: zfp (tolerance > 0) or quantise + zstd:1 (bits).
-Bytes encode_lossy(double tolerance, unsigned bits, std::uint8_t* filters, brickfmt::Status* status) {
-  const Bytes& raw = ct_brick_f32();
-  Bytes out;
-  if (tolerance > 0) {
-    *filters = 0;
-    *status = brickfmt::detail::zfp_encode(kF32Brick, tolerance, raw, &out);
-    return out;
-  }
-  Bytes q(brickfmt::detail::quantized_bytes(kF32Brick, bits));
-  brickfmt::detail::quantize(kF32Brick, bits, raw, q);
-  Bytes shuffled(q.size());
-  brickfmt::detail::shuffle_bytes(q, shuffled, bits / 8);
-  const CodecSpec zstd{CodecId::kZstd, 1};
-  out.resize(brickfmt::detail::compress_bound(zstd, q.size()));
-  auto n = brickfmt::detail::compress(zstd, bits == 16 ? shuffled : q, out);
-  if (!n) *status = n.status();
-  out.resize(n ? *n : 0);
-  *filters = static_cast<std::uint8_t>((bits == 8 ? brickfmt::kFilterQuantize8 : brickfmt::kFilterQuantize16) |
-                                       (bits == 16 ? brickfmt::kFilterShuffle : 0));
-  return out;
+// The lossy chains: zfp (tolerance > 0), or quantise to `bits` + shuffle + zstd:1.
+brickfmt::CodecChain lossy_chain(double tolerance, unsigned bits) {
+  if (tolerance > 0) return brickfmt::make_codec_chain(CodecSpec{CodecId::kZfp, 0, tolerance});
+  return brickfmt::make_codec_chain(CodecSpec{CodecId::kZstd, 1}, brickfmt::ShuffleMode::kOn, bits);
 }
 
 void BM_LossyEncode(benchmark::State& state, double tolerance, unsigned bits) {
-  std::uint8_t filters = 0;
-  brickfmt::Status status;
-  Bytes out;
+  const brickfmt::CodecChain chain = lossy_chain(tolerance, bits);
+  std::size_t size = 0;
   for (auto _ : state) {
-    out = encode_lossy(tolerance, bits, &filters, &status);
-    benchmark::DoNotOptimize(out.data());
+    auto e = brickfmt::encode_payload(chain, kF32Brick, ct_brick_f32());
+    if (!e) {
+      state.SkipWithError(e.status().message().c_str());
+      return;
+    }
+    size = e->bytes.size();
+    benchmark::DoNotOptimize(e->bytes.data());
   }
-  if (!status) state.SkipWithError(status.message().c_str());
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * ct_brick_f32().size()));
-  state.counters["ratio"] = out.empty() ? 0.0 : static_cast<double>(ct_brick_f32().size()) / out.size();
+  state.counters["ratio"] = size ? static_cast<double>(ct_brick_f32().size()) / size : 0.0;
 }
 
 void BM_LossyDecode(benchmark::State& state, double tolerance, unsigned bits) {
-  std::uint8_t filters = 0;
-  brickfmt::Status status;
-  const Bytes stored = encode_lossy(tolerance, bits, &filters, &status);
-  const CodecId codec = tolerance > 0 ? CodecId::kZfp : CodecId::kZstd;
+  auto e = brickfmt::encode_payload(lossy_chain(tolerance, bits), kF32Brick, ct_brick_f32());
+  if (!e) {
+    state.SkipWithError(e.status().message().c_str());
+    return;
+  }
   Bytes out(ct_brick_f32().size());
   for (auto _ : state) {
-    if (!brickfmt::detail::decode_payload(kF32Brick, codec, filters, stored, out)) state.SkipWithError("decode failed");
+    if (!brickfmt::decode_payload(kF32Brick, e->codec, e->filters, e->bytes, out)) state.SkipWithError("decode failed");
     benchmark::DoNotOptimize(out.data());
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * out.size()));
-  state.counters["max_err"] = brickfmt::detail::measure_error(kF32Brick.type, ct_brick_f32(), out);
+  state.counters["max_err"] = e->max_abs_error;
 }
 
 #define BRICKFMT_LOSSY_BENCH(name, tolerance, bits)         \
@@ -182,33 +166,9 @@ BRICKFMT_LOSSY_BENCH(zfp_tol_1e_4, 1e-4, 0u);
 BRICKFMT_LOSSY_BENCH(quantize8_zstd_1, 0.0, 8u);
 BRICKFMT_LOSSY_BENCH(quantize16_zstd_1, 0.0, 16u);
 
-void BM_Shuffle(benchmark::State& state) {
-  const Bytes& raw = ct_brick();
-  Bytes out(raw.size());
-  const auto elem = static_cast<std::size_t>(state.range(0));
-  for (auto _ : state) {
-    brickfmt::detail::shuffle_bytes(raw, out, elem);
-    benchmark::DoNotOptimize(out.data());
-  }
-  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * raw.size()));
-}
-BENCHMARK(BM_Shuffle)->Arg(2)->Arg(4)->Arg(8);
-
-void BM_Unshuffle(benchmark::State& state) {
-  const Bytes& raw = ct_brick();
-  Bytes out(raw.size());
-  const auto elem = static_cast<std::size_t>(state.range(0));
-  for (auto _ : state) {
-    brickfmt::detail::unshuffle_bytes(raw, out, elem);
-    benchmark::DoNotOptimize(out.data());
-  }
-  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * raw.size()));
-}
-BENCHMARK(BM_Unshuffle)->Arg(2)->Arg(4)->Arg(8);
-
 void BM_Checksum64(benchmark::State& state) {
   const Bytes& raw = ct_brick();
-  for (auto _ : state) benchmark::DoNotOptimize(brickfmt::detail::checksum64(raw));
+  for (auto _ : state) benchmark::DoNotOptimize(brickfmt::payload_checksum(raw));
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * raw.size()));
 }
 BENCHMARK(BM_Checksum64);

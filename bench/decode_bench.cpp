@@ -21,7 +21,7 @@ const std::string& bench_file(const std::string& codec) {
       (std::filesystem::temp_directory_path() / ("brickfmt-decode-bench-" + codec + ".brick")).string();
   auto src = brickconv::open_volume("synth:ct:256x256x256:u16", "", {});
   brickfmt::BuildOptions opt;
-  opt.codec = *brickfmt::parse_codec_spec(codec);
+  opt.chain.codec = *brickfmt::parse_codec_spec(codec);
   if (!src || !brickfmt::build_file(**src, opt, path)) std::abort();
   return files[codec] = path;
 }

@@ -30,8 +30,9 @@ const std::string& file_for(std::uint64_t inner, std::uint32_t ghost) {
   BuildOptions opt;
   opt.brick_inner = {inner, inner, inner};
   opt.ghost = ghost;
+  opt.sub_brick_stats.emplace();  // exactly these tables
   for (std::uint64_t s : {16u, 32u, 64u}) {
-    if (s < inner) opt.sub_brick_stats.push_back({{s, s, s}, 1});
+    if (s < inner) opt.sub_brick_stats->push_back({{s, s, s}, 1});
   }
   if (!src || !build_file(**src, opt, path)) std::abort();
   return files[key] = path;

@@ -1,22 +1,35 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Two test binaries, so that no binary holds the library twice (docs/ARCHITECTURE.md):
+#   brickfmt_tests           the public API, through the shared library, with the tools'
+#                            libraries (importers, renderer, bench, converter) it is checked with;
+#   brickfmt_internal_tests  codecs, filters and lossy transforms through their internal
+#                            headers, linked against the static brickfmt_internal only.
 file(GLOB BRICKFMT_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(brickfmt_tests ${BRICKFMT_UNIT_TESTS})
 # The spec reader (unit/spec_reader_test.cpp) decodes payloads itself, straight from the codec libraries (zfp included).
-target_link_libraries(brickfmt_tests PRIVATE brickfmt brick_importers brickfmt_layout GTest::gtest GTest::gtest_main ZLIB::ZLIB TBB::tbb Threads::Threads
-  PkgConfig::LZ4 PkgConfig::ZSTD BZip2::BZip2 ${ZFP_LIBRARY})
+target_link_libraries(brickfmt_tests PRIVATE brickfmt brick_importers GTest::gtest GTest::gtest_main ZLIB::ZLIB TBB::tbb
+  Threads::Threads PkgConfig::LZ4 PkgConfig::ZSTD BZip2::BZip2 ${ZFP_LIBRARY} ${CMAKE_DL_LIBS})
 # The netCDF, HDF5 and image-stack tests write their fixtures with the real libraries.
 target_link_libraries(brickfmt_tests PRIVATE PkgConfig::NETCDF hdf5::hdf5 OpenImageIO::OpenImageIO)
 # The DICOM tests write their series with GDCM, and check brick-convert's privacy filter on them.
 find_package(GDCM REQUIRED)
 target_link_libraries(brickfmt_tests PRIVATE gdcmMSFF gdcmDSED gdcmCommon)
-# The renderer tests render through brick-view's library.
-target_link_libraries(brickfmt_tests PRIVATE brick_render brick_bench_core)
-target_sources(brickfmt_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/converter/metadata_privacy.cpp)
-target_include_directories(brickfmt_tests PRIVATE ${XXHASH_INCLUDE_DIRS} ${ZFP_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${PROJECT_SOURCE_DIR}/tools/converter ${CMAKE_CURRENT_SOURCE_DIR})
+# The renderer tests render through brick-view's library; the converter's parse step and
+# privacy filter come from brick-convert's.
+target_link_libraries(brickfmt_tests PRIVATE brick_render brick_bench_core brick_convert_core)
+target_include_directories(brickfmt_tests PRIVATE ${XXHASH_INCLUDE_DIRS} ${ZFP_INCLUDE_DIR}
+                           ${CMAKE_CURRENT_SOURCE_DIR}/support ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(brickfmt_tests PRIVATE ${BRICKFMT_WARNINGS})
 gtest_discover_tests(brickfmt_tests DISCOVERY_TIMEOUT 60)
+
+file(GLOB BRICKFMT_INTERNAL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cpp)
+add_executable(brickfmt_internal_tests ${BRICKFMT_INTERNAL_TESTS})
+target_link_libraries(brickfmt_internal_tests PRIVATE brickfmt_internal GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
+target_include_directories(brickfmt_internal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_options(brickfmt_internal_tests PRIVATE ${BRICKFMT_WARNINGS})
+gtest_discover_tests(brickfmt_internal_tests DISCOVERY_TIMEOUT 60)
 
 # The installed package works for a separate project (find_package + link).
 # (Not in sanitizer builds: the consumer is built without the sanitizer runtime.)
@@ -27,3 +40,8 @@ endif()
 add_test(NAME cli_tools COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
          $<TARGET_FILE:brick-convert> $<TARGET_FILE:brick-inspect> $<TARGET_FILE:brick-rebrick>
          $<TARGET_FILE:brick-view> $<TARGET_FILE:brick-bench>)
+# The layering (docs/ARCHITECTURE.md): which room may include what, tests compile no tool
+# source and reach internals only through brickfmt_internal.
+add_test(NAME layering_includes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_includes.sh ${PROJECT_SOURCE_DIR})
+# What the shared library exports: the public API only, under a ceiling.
+add_test(NAME exported_symbols COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_exports.sh $<TARGET_FILE:brickfmt>)

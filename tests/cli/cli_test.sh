@@ -97,6 +97,7 @@ check "huge brick index" 2 "$inspect" "$work/ramp.brick" --extract-brick 9999999
 check "bad memory" 2 "$convert" "$work/ramp.raw" --dims 37,29,23 --type u16 --memory lots -o "$work/w.brick"
 check "memory too small" 6 "$convert" synth:ramp:512x512x64:u16 --memory 1MiB -o "$work/w.brick"
 expect_output "memory message" "memory"
+expect_output "memory message names the flag" "(--memory sets the budget)"
 check "missing input" 3 "$convert" "$work/nope.nrrd" -o "$work/w.brick"
 # Lossy coding (format 1.2): float only, the bound shown, verify and check-levels clean.
 check "zfp on float data" 0 "$convert" synth:sphere:40x36x30:f32 --brick 16 --codec zfp:accuracy=1e-3 -o "$work/zfp.brick" -q

@@ -85,7 +85,7 @@ void check_round_trip(const Vec3u& dims, std::uint32_t comps, const Vec3d& spaci
     std::vector<T> want;
     if (k == 0) {
       want = values;
-    } else if (opt.filter == DownsampleFilter::kMean) {
+    } else if (opt.downsample == DownsampleFilter::kMean) {
       want = testing::reference_mean_level<T>(values, dims, comps, lv.factors, lv.dims);
     } else {
       continue;
@@ -141,7 +141,7 @@ TYPED_TEST(RoundTripTyped, EveryCodecAndLayoutOddSizes) {
   for (const char* c : codecs) {
     for (Layout l : layouts) {
       BuildOptions opt;
-      opt.codec = *parse_codec_spec(c);
+      opt.chain.codec = *parse_codec_spec(c);
       opt.layout = l;
       opt.layout_seed = 99;
       opt.brick_inner = {4, 5, 3};
@@ -303,7 +303,7 @@ TEST(Reader, ConcurrentReadsAgree) {
   TempDir tmp;
   BuildOptions opt;
   opt.brick_inner = {16, 16, 16};
-  opt.codec = *parse_codec_spec("zstd:1");
+  opt.chain.codec = *parse_codec_spec("zstd:1");
   ASSERT_TRUE(build_file(source, opt, tmp.file("m.brick")));
   auto r = Reader::open(tmp.file("m.brick"));
   ASSERT_TRUE(r);
@@ -341,7 +341,9 @@ TEST(Build, MemoryBudgetTooSmallIsAClearError) {
   auto rep = build_file(source, opt, tmp.file("x.brick"));
   ASSERT_FALSE(rep);
   EXPECT_EQ(rep.status().code(), ErrorCode::kOutOfMemory);
-  EXPECT_NE(rep.status().message().find("--memory"), std::string::npos);
+  // The library speaks of its option, not of a tool's flag (brick-convert adds "--memory").
+  EXPECT_NE(rep.status().message().find("raise the memory budget"), std::string::npos) << rep.status().message();
+  EXPECT_EQ(rep.status().message().find("--"), std::string::npos) << rep.status().message();
   EXPECT_FALSE(std::filesystem::exists(tmp.file("x.brick")));
 }
 
@@ -354,7 +356,7 @@ TEST(Build, SpillsBeyondTheBudgetAndStaysIdentical) {
   TempDir tmp;
   BuildOptions opt;
   opt.brick_inner = {16, 16, 16};
-  opt.codec = *parse_codec_spec("none");
+  opt.chain.codec = *parse_codec_spec("none");
   opt.threads = 2;
   MemorySource a(desc, testing::to_bytes(values));
   ASSERT_TRUE(build_file(a, opt, tmp.file("mem.brick")));
@@ -382,7 +384,7 @@ TEST(Build, OutputIsDeterministicAcrossThreadCounts) {
   TempDir tmp;
   BuildOptions opt;
   opt.brick_inner = {16, 16, 16};
-  opt.codec = *parse_codec_spec("zstd:3");
+  opt.chain.codec = *parse_codec_spec("zstd:3");
   std::vector<std::string> files;
   for (unsigned t : {1u, 2u, 4u}) {
     opt.threads = t;

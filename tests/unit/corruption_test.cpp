@@ -22,7 +22,7 @@ std::vector<std::byte> small_file(testing::TempDir& tmp) {
   testing::MemorySource src(desc, testing::to_bytes(v));
   BuildOptions opt;
   opt.brick_inner = {4, 4, 4};
-  opt.codec = *parse_codec_spec("zstd:1");
+  opt.chain.codec = *parse_codec_spec("zstd:1");
   set_metadata(opt.extra_metadata, "note", "corruption test");
   EXPECT_TRUE(build_file(src, opt, tmp.file("s.brick")));
   std::ifstream f(tmp.file("s.brick"), std::ios::binary);

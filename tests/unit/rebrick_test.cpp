@@ -46,7 +46,7 @@ TEST(Rebrick, RandomShapesEqualNativeConversion) {
     BuildOptions stored;
     stored.brick_inner = {4 + rng() % 13, 4 + rng() % 13, 2 + rng() % 13};
     stored.ghost = rng() % 5;
-    stored.codec = *parse_codec_spec(round % 2 ? "lz4" : "zstd:1");
+    stored.chain.codec = *parse_codec_spec(round % 2 ? "lz4" : "zstd:1");
     SubBrickShape small;
     for (int a = 0; a < 3; ++a) small.inner[a] = 1 + rng() % stored.brick_inner[a];
     small.ghost = rng() % 5;
@@ -212,7 +212,7 @@ TEST(Rebrick, ReconversionThroughBrickFileSourceEqualsNative) {
   BuildOptions small;
   small.brick_inner = {8, 16, 8};
   small.ghost = 1;
-  small.codec = *parse_codec_spec("zstd:3");
+  small.chain.codec = *parse_codec_spec("zstd:3");
   small.layout = Layout::kMorton;
   ASSERT_EQ(build(desc, v, small, tmp.file("native.brick")), "");
   auto rb = Reader::open(tmp.file("big.brick"));

@@ -103,7 +103,7 @@ brickfmt::BuildOptions opts(std::uint64_t brick, std::uint32_t ghost, const char
   brickfmt::BuildOptions o;
   o.brick_inner = {brick, brick, brick};
   o.ghost = ghost;
-  o.codec = *brickfmt::parse_codec_spec(codec);
+  o.chain.codec = *brickfmt::parse_codec_spec(codec);
   o.layout = layout;
   return o;
 }

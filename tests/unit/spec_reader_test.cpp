@@ -1043,11 +1043,10 @@ TEST_P(SpecReader, ParsesAndCrossChecksTheLibrary) {
   opt.ghost = cs.ghost;
   auto codec = parse_codec_spec(cs.codec);
   ASSERT_TRUE(codec) << codec.status().message();
-  opt.codec = *codec;
-  opt.shuffle = cs.shuffle;
+  opt.chain = make_codec_chain(*codec, cs.shuffle);
   opt.layout = cs.layout;
   opt.layout_seed = cs.seed;
-  opt.filter = cs.filter;
+  opt.downsample = cs.filter;
   opt.threads = 3;
   opt.extra_metadata = kExtraMetadata;
   // §4.6: two sub-brick shapes, one with the file's ghost and one without.
@@ -1643,7 +1642,7 @@ Bytes build_small_u16(const TempDir& dir, CodecSpec codec) {
   MemorySource source(desc, testing::to_bytes(v));
   BuildOptions opt;
   opt.brick_inner = {4, 4, 4};
-  opt.codec = codec;
+  opt.chain.codec = codec;
   EXPECT_TRUE(build_file(source, opt, dir.file("v.brick")));
   return read_all(dir.file("v.brick"));
 }
@@ -1772,14 +1771,12 @@ TEST_P(SpecReaderLossy, DecodesFromTheSpecAndKeepsTheRecordedBounds) {
   BuildOptions opt;
   opt.brick_inner = {lc.inner, lc.inner, lc.inner};
   opt.ghost = lc.ghost;
-  opt.codec = lc.codec;
-  opt.quantize_bits = lc.quantize;
+  opt.chain = make_codec_chain(lc.codec, ShuffleMode::kAuto, lc.quantize);
   opt.threads = 2;
   MemorySource lossy_src(desc, data);
   ASSERT_TRUE(build_file(lossy_src, opt, dir.file("lossy.brick")));
   BuildOptions exact = opt;
-  exact.codec = CodecSpec{CodecId::kLz4, 0};
-  exact.quantize_bits = 0;
+  exact.chain = CodecChain{};  // lz4, lossless
   MemorySource exact_src(desc, data);
   ASSERT_TRUE(build_file(exact_src, exact, dir.file("exact.brick")));
 

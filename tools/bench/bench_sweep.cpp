@@ -68,9 +68,9 @@ brickfmt::Result<SweepLists> parse_sweep(const std::string& bricks, const std::s
 }
 
 std::string setting_name(const brickfmt::BuildOptions& o) {
-  std::string n =
-      "b" + std::to_string(o.brick_inner[0]) + " g" + std::to_string(o.ghost) + " " + brickfmt::to_string(o.codec);
-  if (o.quantize_bits) n += " q" + std::to_string(o.quantize_bits);
+  std::string n = "b" + std::to_string(o.brick_inner[0]) + " g" + std::to_string(o.ghost) + " " +
+                  brickfmt::to_string(o.chain.codec);
+  if (o.chain.quantize_bits()) n += " q" + std::to_string(o.chain.quantize_bits());
   return n + " " + brickfmt::layout_name(o.layout);
 }
 
@@ -80,9 +80,9 @@ Setting base_setting(const SweepLists& l, const brickfmt::BuildOptions& common) 
   const std::uint32_t b = pick<std::uint32_t>(l.bricks, 64);
   s.options.brick_inner = {b, b, b};
   s.options.ghost = pick<std::uint32_t>(l.ghosts, 1);
-  s.options.codec = l.codecs.front();
+  s.options.chain.codec = l.codecs.front();
   for (const auto& c : l.codecs)
-    if (c.id == brickfmt::CodecId::kLz4) s.options.codec = c;
+    if (c.id == brickfmt::CodecId::kLz4) s.options.chain.codec = c;
   s.options.layout = l.layouts.front();
   s.name = setting_name(s.options);
   return s;
@@ -95,7 +95,7 @@ std::vector<Setting> sweep_settings(const SweepLists& l, const brickfmt::BuildOp
   auto add = [&](std::uint32_t b, const brickfmt::CodecSpec& c, std::uint32_t g, brickfmt::Layout lay) {
     Setting s = base;
     s.options.brick_inner = {b, b, b};
-    s.options.codec = c;
+    s.options.chain.codec = c;
     s.options.ghost = g;
     s.options.layout = lay;
     s.name = setting_name(s.options);
@@ -109,11 +109,11 @@ std::vector<Setting> sweep_settings(const SweepLists& l, const brickfmt::BuildOp
           for (auto b : l.bricks) add(b, c, g, lay);
     return out;
   }
-  for (auto b : l.bricks) add(b, o.codec, o.ghost, o.layout);
+  for (auto b : l.bricks) add(b, o.chain.codec, o.ghost, o.layout);
   for (const auto& c : l.codecs)
-    if (!same_codec(c, o.codec)) add(o.brick_inner[0], c, o.ghost, o.layout);
-  for (auto g : l.ghosts) add(o.brick_inner[0], o.codec, g, o.layout);
-  for (auto lay : l.layouts) add(o.brick_inner[0], o.codec, o.ghost, lay);
+    if (!same_codec(c, o.chain.codec)) add(o.brick_inner[0], c, o.ghost, o.layout);
+  for (auto g : l.ghosts) add(o.brick_inner[0], o.chain.codec, g, o.layout);
+  for (auto lay : l.layouts) add(o.brick_inner[0], o.chain.codec, o.ghost, lay);
   return out;
 }
 
@@ -127,14 +127,15 @@ brickfmt::Result<std::vector<Setting>> lossy_settings(const std::string& list, c
       const double rel = std::strtod(item.c_str() + 4, &end);
       if (*end != '\0' || !(rel > 0) || !std::isfinite(rel))
         return brickfmt::invalid_argument("--lossy: '" + item + "': zfp:R needs R > 0 (accuracy R × the data range)");
-      s.options.codec = brickfmt::CodecSpec{brickfmt::CodecId::kZfp, 0, rel * (range > 0 ? range : 1)};
-      s.options.quantize_bits = 0;
+      s.options.chain = brickfmt::make_codec_chain(
+          brickfmt::CodecSpec{brickfmt::CodecId::kZfp, 0, rel * (range > 0 ? range : 1)}, s.options.chain.shuffle());
       char acc[32];
-      std::snprintf(acc, sizeof acc, "%.3g", s.options.codec.accuracy);
+      std::snprintf(acc, sizeof acc, "%.3g", s.options.chain.codec.accuracy);
       s.name = "b" + std::to_string(s.options.brick_inner[0]) + " g" + std::to_string(s.options.ghost) +
                " zfp:accuracy=" + acc + " (" + item.substr(4) + " of range) " + brickfmt::layout_name(s.options.layout);
     } else if (item == "quantize:8" || item == "quantize:16") {
-      s.options.quantize_bits = item == "quantize:8" ? 8 : 16;
+      s.options.chain =
+          brickfmt::make_codec_chain(s.options.chain.codec, s.options.chain.shuffle(), item == "quantize:8" ? 8 : 16);
       s.name = setting_name(s.options);
     } else {
       return brickfmt::invalid_argument("--lossy: '" + item + "' is not zfp:R, quantize:8 or quantize:16");

@@ -378,7 +378,7 @@ int main(int argc, char** argv) {
     std::optional<std::size_t> source;
     for (std::size_t i = 0; i < rows.size(); ++i)
       if (rows[i].kind == RowKind::kGrid && rows[i].brick == largest && rows[i].ghost == base.options.ghost &&
-          rows[i].codec == brickfmt::to_string(base.options.codec) &&
+          rows[i].codec == brickfmt::to_string(base.options.chain.codec) &&
           rows[i].layout == brickfmt::layout_name(base.options.layout))
         source = i;
     if (source)

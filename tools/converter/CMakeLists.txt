@@ -31,10 +31,15 @@ find_package(GDCM REQUIRED)
 target_link_libraries(brick_importers PRIVATE gdcmMSFF gdcmDSED gdcmCommon)
 target_compile_options(brick_importers PRIVATE ${BRICKFMT_WARNINGS})
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-  file(GLOB BRICK_CONVERT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-  add_executable(brick-convert ${BRICK_CONVERT_SOURCES})
-  target_link_libraries(brick-convert PRIVATE brick_importers brick_cli brickfmt CLI11::CLI11)
-  target_compile_options(brick-convert PRIVATE ${BRICKFMT_WARNINGS})
-  install(TARGETS brick-convert RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-endif()
+# brick-convert: everything but main() in a library of its own (parse the command line,
+# run it, the privacy filter), which the tests link to check the parse and the filter.
+add_library(brick_convert_core STATIC convert_parse.cpp convert_run.cpp metadata_privacy.cpp)
+target_include_directories(brick_convert_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(brick_convert_core PUBLIC brick_importers brick_cli brickfmt PRIVATE CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+target_compile_options(brick_convert_core PRIVATE ${BRICKFMT_WARNINGS})
+
+add_executable(brick-convert main.cpp)
+target_link_libraries(brick-convert PRIVATE brick_convert_core)
+target_compile_options(brick-convert PRIVATE ${BRICKFMT_WARNINGS})
+install(TARGETS brick-convert RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -68,7 +68,7 @@ class LevelChecker {
 
   void add_plane(const T* plane, std::uint64_t z0) {
     const Vec3u& n0 = r_.description().volume.dims;
-    const DownsampleFilter f = r_.description().filter;
+    const DownsampleFilter f = r_.description().downsample;
     for (std::uint64_t y = 0; y < n0[1]; ++y) {
       for (std::uint64_t x = 0; x < n0[0]; ++x) {
         const std::size_t o = ((y / lv_.factors[1]) * lv_.dims[0] + x / lv_.factors[0]) * comps_;
@@ -118,7 +118,7 @@ class LevelChecker {
 
  private:
   T result(const Acc<T>& a) const {
-    switch (r_.description().filter) {
+    switch (r_.description().downsample) {
       case DownsampleFilter::kMean:
         if constexpr (std::is_floating_point_v<T>) {
           return static_cast<T>(a.fsum / static_cast<long double>(a.count));
@@ -133,7 +133,7 @@ class LevelChecker {
           return static_cast<T>(q);
         }
       default:
-        return a.nan_only && r_.description().filter != DownsampleFilter::kNearest ? a.first_nan : a.pick;
+        return a.nan_only && r_.description().downsample != DownsampleFilter::kNearest ? a.first_nan : a.pick;
     }
   }
 
@@ -238,10 +238,10 @@ CheckLevelsResult check_typed(const Reader& r) {
 }  // namespace
 
 CheckLevelsResult check_levels(const Reader& r) {
-  const DownsampleFilter f = r.description().filter;
+  const DownsampleFilter f = r.description().downsample;
   if (f == DownsampleFilter::kMedian || f == DownsampleFilter::kMode) {
     CheckLevelsResult res;
-    res.problems.push_back(std::string("the ") + filter_name(f) +
+    res.problems.push_back(std::string("the ") + downsample_filter_name(f) +
                            " filter is defined on the next finer level, not on level 0; nothing to check");
     res.not_applicable = true;
     return res;

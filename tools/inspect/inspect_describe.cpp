@@ -83,7 +83,7 @@ json describe_json(const Reader& r) {
   j["codec"] = to_string(d.codec);
   j["layout"] = layout_name(d.layout);
   j["layout_seed"] = d.layout_seed;
-  j["filter"] = filter_name(d.filter);
+  j["filter"] = downsample_filter_name(d.downsample);
   j["file_bytes"] = r.file_bytes();
   if (d.lossy) {
     // The error bound the file records (format 1.2): absolute, against the lossless values.
@@ -150,7 +150,7 @@ void print_summary(const Reader& r, const std::string& path) {
   std::printf("  bricks    %llu x %llu x %llu inner, ghost %u, codec %s, layout %s, filter %s\n",
               (unsigned long long)d.brick_inner[0], (unsigned long long)d.brick_inner[1],
               (unsigned long long)d.brick_inner[2], d.ghost, to_string(d.codec).c_str(), layout_name(d.layout),
-              filter_name(d.filter));
+              downsample_filter_name(d.downsample));
   if (d.lossy) {
     const LossyInfo& l = *d.lossy;
     if (l.method == LossyMethod::kZfpAccuracy) {

@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
     if (json) {
       nlohmann::json j{{"file", path},
                        {"ok", res.problems.empty()},
-                       {"filter", brickfmt::filter_name(r.description().filter)},
+                       {"filter", brickfmt::downsample_filter_name(r.description().downsample)},
                        {"voxels_checked", res.voxels_checked},
                        {"inexact_float_voxels", res.inexact_float_voxels},
                        {"within_lossy_bound_voxels", res.within_lossy_bound_voxels},
@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
       if (!res.not_applicable) {
         std::printf("%s: %s: %llu coarse voxels recomputed from level 0 by the %s definition; %llu differ%s\n",
                     path.c_str(), res.problems.empty() ? "OK" : "MISMATCH", (unsigned long long)res.voxels_checked,
-                    brickfmt::filter_name(r.description().filter),
+                    brickfmt::downsample_filter_name(r.description().downsample),
                     (unsigned long long)(res.problems.empty() ? 0 : res.problems.size()),
                     res.inexact_float_voxels ? (" (" + std::to_string(res.inexact_float_voxels) +
                                                 " float voxels one ulp off the long-double reference)")

@@ -62,14 +62,15 @@ int main(int argc, char** argv) {
   brickfmt::BuildOptions opt;
   opt.brick_inner = d.brick_inner;
   opt.ghost = d.ghost;
-  opt.codec = d.codec;
+  opt.chain.codec = d.codec;
   // A lossy input is rewritten exactly (lz4) unless --codec says otherwise: coding its decoded
   // values lossily again would add a second error that the new file could not record
   // against the original.
-  if (d.lossy && brickfmt::codec_is_lossy(d.codec.id)) opt.codec = brickfmt::CodecSpec{brickfmt::CodecId::kLz4, 0};
+  if (d.lossy && brickfmt::codec_is_lossy(d.codec.id))
+    opt.chain.codec = brickfmt::CodecSpec{brickfmt::CodecId::kLz4, 0};
   opt.layout = d.layout;
   opt.layout_seed = d.layout_seed;
-  opt.filter = d.filter;
+  opt.downsample = d.downsample;
   if (!brick.empty()) {
     auto b = parse_vec3u(brick, true);
     if (!b) return usage("--brick must be N or X,Y,Z, got '" + brick + "'");
@@ -79,14 +80,11 @@ int main(int argc, char** argv) {
   if (!codec.empty()) {
     auto c = brickfmt::parse_codec_spec(codec);
     if (!c) return fail(c.status());
-    opt.codec = *c;
+    opt.chain.codec = *c;
   }
-  if (shuffle == "on")
-    opt.shuffle = brickfmt::ShuffleMode::kOn;
-  else if (shuffle == "off")
-    opt.shuffle = brickfmt::ShuffleMode::kOff;
-  else if (shuffle != "auto")
-    return usage("--shuffle must be auto, on or off");
+  auto shuffle_mode = brickfmt::parse_shuffle_mode(shuffle);
+  if (!shuffle_mode) return usage("--shuffle must be auto, on or off");
+  opt.chain = brickfmt::make_codec_chain(opt.chain.codec, *shuffle_mode);
   if (!layout.empty()) {
     auto l = brickfmt::parse_layout(layout);
     if (!l) return usage("--layout must be scanline, morton, hilbert or random");
@@ -94,14 +92,15 @@ int main(int argc, char** argv) {
     opt.layout_seed = seed;
   }
   if (!filter.empty()) {
-    auto f = brickfmt::parse_filter(filter);
+    auto f = brickfmt::parse_downsample_filter(filter);
     if (!f) return usage("--filter must be mean, median, min, max, mode or nearest");
-    opt.filter = *f;
+    opt.downsample = *f;
   }
+  opt.sub_brick_stats.emplace();  // what the options below say, not the library's rule
   if (sub_stats == "keep") {
     for (const auto& t : reader->sub_brick_stats()) {
       if (t.inner[0] <= opt.brick_inner[0] && t.inner[1] <= opt.brick_inner[1] && t.inner[2] <= opt.brick_inner[2]) {
-        opt.sub_brick_stats.push_back({t.inner, t.ghost});
+        opt.sub_brick_stats->push_back({t.inner, t.ghost});
       }
     }
   } else if (sub_stats != "none") {
@@ -115,7 +114,7 @@ int main(int argc, char** argv) {
         return usage("--sub-brick-stats wants keep, none or sizes like 16,32 or 16:2");
       }
       const std::uint64_t n = std::stoull(size);
-      opt.sub_brick_stats.push_back({{n, n, n}, g.empty() ? opt.ghost : static_cast<std::uint32_t>(std::stoul(g))});
+      opt.sub_brick_stats->push_back({{n, n, n}, g.empty() ? opt.ghost : static_cast<std::uint32_t>(std::stoul(g))});
     }
   }
   opt.threads = threads;
@@ -147,8 +146,9 @@ int main(int argc, char** argv) {
       {"converter", std::string("brick-rebrick ") + brickfmt::library_version()},
       {"converter_settings", "brick=" + std::to_string(opt.brick_inner[0]) + "," + std::to_string(opt.brick_inner[1]) +
                                  "," + std::to_string(opt.brick_inner[2]) + " ghost=" + std::to_string(opt.ghost) +
-                                 " codec=" + brickfmt::to_string(opt.codec) + " shuffle=" + shuffle + " layout=" +
-                                 brickfmt::layout_name(opt.layout) + " filter=" + brickfmt::filter_name(opt.filter)}};
+                                 " codec=" + brickfmt::to_string(opt.chain.codec) + " shuffle=" + shuffle +
+                                 " layout=" + brickfmt::layout_name(opt.layout) +
+                                 " filter=" + brickfmt::downsample_filter_name(opt.downsample)}};
 
   install_interrupt_handler();
   ProgressLine progress(!quiet && !json);

@@ -13,6 +13,7 @@
 #include <memory>
 #include <vector>
 
+#include "brickfmt/export.hpp"
 #include "brickfmt/reader.hpp"
 #include "brickfmt/status.hpp"
 
@@ -40,7 +41,7 @@ struct DecodedBrick {
   std::vector<std::byte> data;  // x fastest, components interleaved
 };
 
-class BrickCache {
+class BRICKFMT_API BrickCache {
  public:
   // `budget_bytes` bounds the decoded bytes held (a brick larger than the whole
   // budget is still returned, and dropped at the next eviction).

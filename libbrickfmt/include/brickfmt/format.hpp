@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "brickfmt/codec.hpp"
+#include "brickfmt/export.hpp"
 #include "brickfmt/geometry.hpp"
 #include "brickfmt/layout.hpp"
 #include "brickfmt/types.hpp"
@@ -24,7 +25,8 @@ inline constexpr std::uint16_t kFormatVersionMajor = 1;
 // 1.1: index extension sections (sub-brick statistics); 1.2: lossy codecs (zfp, quantisation).
 inline constexpr std::uint16_t kFormatVersionMinor = 2;
 
-// How coarse levels are made. Pinned numeric IDs, written into files.
+// How coarse levels are made (the downsampling filter; "filter" alone means a codec
+// chain's filters). Pinned numeric IDs, written into files.
 enum class DownsampleFilter : std::uint8_t {
   kMean = 0,
   kMedian = 1,
@@ -33,8 +35,8 @@ enum class DownsampleFilter : std::uint8_t {
   kMode = 4,
   kNearest = 5,
 };
-const char* filter_name(DownsampleFilter f);
-std::optional<DownsampleFilter> parse_filter(std::string_view name);
+BRICKFMT_API const char* downsample_filter_name(DownsampleFilter f);
+BRICKFMT_API std::optional<DownsampleFilter> parse_downsample_filter(std::string_view name);
 
 // How a lossy file was coded and the error it really has (format 1.2, index section 2).
 // Errors are absolute, |decoded − lossless| over every voxel of every stored box
@@ -49,7 +51,7 @@ struct LossyInfo {
   std::uint64_t lossy_bricks = 0;           // bricks stored lossily (the others are exact)
   std::vector<double> level_max_abs_error;  // per level, the same maximum
 };
-const char* lossy_method_name(LossyMethod m);
+BRICKFMT_API const char* lossy_method_name(LossyMethod m);
 
 struct FileDescription {
   std::uint16_t version_major = kFormatVersionMajor;
@@ -59,7 +61,7 @@ struct FileDescription {
   std::uint32_t ghost = 1;
   Layout layout = Layout::kHilbert;
   std::uint64_t layout_seed = 0;
-  DownsampleFilter filter = DownsampleFilter::kMean;
+  DownsampleFilter downsample = DownsampleFilter::kMean;
   CodecSpec codec;  // as requested; each brick records what it really used (zfp: accuracy from `lossy`)
   std::vector<LevelGeometry> levels;
   std::optional<LossyInfo> lossy;  // set when the file was written with a lossy option (format ≥ 1.2)
@@ -89,10 +91,10 @@ struct ScalarBits {
 };
 
 // The value as a double (rounded for 64-bit integers beyond 2^53).
-double scalar_to_double(VoxelType type, const ScalarBits& s);
+BRICKFMT_API double scalar_to_double(VoxelType type, const ScalarBits& s);
 // Exact decimal text: integers in full, floats with round-trip precision,
 // "nan", "inf", "-inf" for the specials.
-std::string scalar_to_string(VoxelType type, const ScalarBits& s);
+BRICKFMT_API std::string scalar_to_string(VoxelType type, const ScalarBits& s);
 
 struct BrickRecord {
   std::uint64_t offset = 0;        // absolute byte offset of the stored bytes (0 if none)
@@ -135,8 +137,8 @@ struct LevelHistogram {
 };
 
 // The inclusive value range of histogram bin `bin` for this type.
-void histogram_bin_range(VoxelType type, std::uint32_t bin, ScalarBits* lo, ScalarBits* hi);
+BRICKFMT_API void histogram_bin_range(VoxelType type, std::uint32_t bin, ScalarBits* lo, ScalarBits* hi);
 // Number of bins the type uses: 256 for 8-bit types, 65536 otherwise.
-std::uint32_t histogram_bin_count(VoxelType type);
+BRICKFMT_API std::uint32_t histogram_bin_count(VoxelType type);
 
 }  // namespace brickfmt

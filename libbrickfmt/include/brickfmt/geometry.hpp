@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "brickfmt/export.hpp"
 #include "brickfmt/status.hpp"
 #include "brickfmt/types.hpp"
 
@@ -41,25 +42,26 @@ struct Box {
 // Which axes level k+1 halves, given level k's dims and spacing: every axis of
 // extent > 1 whose spacing is within a factor √2 of the finest such axis
 // (relative tolerance 1e-9). Never empty while some extent is > 1.
-std::array<bool, 3> axes_to_halve(const Vec3u& dims, const Vec3d& spacing);
+BRICKFMT_API std::array<bool, 3> axes_to_halve(const Vec3u& dims, const Vec3d& spacing);
 
 // The whole schedule: level 0 is the volume; each next level halves the axes
 // above (an axis of n voxels becomes ceil(n / 2)); it stops at the first level
 // that fits in one brick. Preconditions: validate_volume_geometry() passed.
-std::vector<LevelGeometry> plan_levels(const Vec3u& dims, const Vec3d& spacing, const Vec3d& origin,
-                                       const Vec3u& brick_inner);
+BRICKFMT_API std::vector<LevelGeometry> plan_levels(const Vec3u& dims, const Vec3d& spacing, const Vec3d& origin,
+                                                    const Vec3u& brick_inner);
 
 // Checks dims, spacing and origin against the limits above. Errors: kInvalidArgument.
-Status validate_volume_geometry(const Vec3u& dims, const Vec3d& spacing, const Vec3d& origin);
+BRICKFMT_API Status validate_volume_geometry(const Vec3u& dims, const Vec3d& spacing, const Vec3d& origin);
 // Checks brick inner size and ghost width. Errors: kInvalidArgument.
-Status validate_brick_shape(const Vec3u& brick_inner, std::uint32_t ghost);
+BRICKFMT_API Status validate_brick_shape(const Vec3u& brick_inner, std::uint32_t ghost);
 
-Vec3u brick_grid_for(const Vec3u& dims, const Vec3u& brick_inner);
+BRICKFMT_API Vec3u brick_grid_for(const Vec3u& dims, const Vec3u& brick_inner);
 // Inner (ghost-free) box of brick `pos`; edge bricks are smaller.
-Box brick_inner_box(const Vec3u& level_dims, const Vec3u& brick_inner, const Vec3u& pos);
+BRICKFMT_API Box brick_inner_box(const Vec3u& level_dims, const Vec3u& brick_inner, const Vec3u& pos);
 // Stored box: the inner box grown by `ghost` on every side. It may reach outside
 // the level; those voxels replicate the nearest edge voxel (clamp).
-Vec3u brick_stored_dims(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost, const Vec3u& pos);
+BRICKFMT_API Vec3u brick_stored_dims(const Vec3u& level_dims, const Vec3u& brick_inner, std::uint32_t ghost,
+                                     const Vec3u& pos);
 
 // Number of level-0 voxels along one axis under voxel `i` of a level with
 // factor `f` over `n0` level-0 voxels (the last voxel takes what remains).

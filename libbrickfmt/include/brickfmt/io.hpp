@@ -11,11 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "brickfmt/export.hpp"
 #include "brickfmt/status.hpp"
 
 namespace brickfmt {
 
-class RandomAccessFile {
+class BRICKFMT_API RandomAccessFile {
  public:
   virtual ~RandomAccessFile() = default;
   // Reads exactly out.size() bytes at `offset`. Safe to call from many threads.
@@ -27,7 +28,8 @@ class RandomAccessFile {
 };
 
 // Errors: kIo (cannot open or stat; the message carries strerror).
-Result<std::unique_ptr<RandomAccessFile>> open_random_access_file(const std::string& path);
-std::unique_ptr<RandomAccessFile> make_memory_file(std::vector<std::byte> bytes, std::string name = "<memory>");
+BRICKFMT_API Result<std::unique_ptr<RandomAccessFile>> open_random_access_file(const std::string& path);
+BRICKFMT_API std::unique_ptr<RandomAccessFile> make_memory_file(std::vector<std::byte> bytes,
+                                                                std::string name = "<memory>");
 
 }  // namespace brickfmt

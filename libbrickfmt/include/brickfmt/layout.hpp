@@ -12,15 +12,17 @@
 #include <string_view>
 #include <vector>
 
+#include "brickfmt/export.hpp"
+
 namespace brickfmt {
 
 // Pinned numeric IDs, written into files; never reuse one.
 enum class Layout : std::uint8_t { kScanline = 0, kMorton = 1, kHilbert = 2, kRandom = 3 };
 
 // "scanline", "morton", "hilbert", "random"; "unknown" for a value no enumerator names.
-const char* layout_name(Layout layout);
+BRICKFMT_API const char* layout_name(Layout layout);
 // The inverse of layout_name (exact, lower case); nullopt for any other string.
-std::optional<Layout> parse_layout(std::string_view name);
+BRICKFMT_API std::optional<Layout> parse_layout(std::string_view name);
 
 // Every brick of the grid exactly once, in curve order, as scanline indices.
 // Costs O(bricks) time and memory for any shape (odd, prime, flat, 1x1xN).
@@ -37,6 +39,7 @@ std::optional<Layout> parse_layout(std::string_view name);
 // unknown `layout` value. Precondition (the caller validates; no exceptions are thrown by
 // this library's logic): the brick count fits in memory, else std::vector's own
 // std::bad_alloc / std::length_error escapes.
-std::vector<std::uint64_t> make_brick_order(Layout layout, std::array<std::uint64_t, 3> grid, std::uint64_t seed = 0);
+BRICKFMT_API std::vector<std::uint64_t> make_brick_order(Layout layout, std::array<std::uint64_t, 3> grid,
+                                                         std::uint64_t seed = 0);
 
 }  // namespace brickfmt

@@ -1,3 +1,5 @@
+// EXPERIMENTAL (docs/ARCHITECTURE.md): render guidance may change in any release.
+//
 // The parts of a ray-guided renderer (dissertation ch. 3, Algorithm 1) that do
 // not depend on how it shades: brick identities, the level-of-detail rule, the
 // bounded lock-free set rays report missing bricks into (§3.5.3), and the
@@ -22,6 +24,7 @@
 
 #include "brickfmt/brick_cache.hpp"
 #include "brickfmt/brick_source.hpp"
+#include "brickfmt/export.hpp"
 #include "brickfmt/geometry.hpp"
 #include "brickfmt/status.hpp"
 
@@ -65,7 +68,7 @@ inline void brick_world_box(const LevelGeometry& lv, const Vec3u& inner, const V
 // `footprint` world units cannot show detail finer than that, and an axis that
 // level 0 already samples coarser than the pixel is never made coarser by the
 // choice (anisotropic data keeps its few slices while its fine axes coarsen).
-class LevelSelector {
+class BRICKFMT_API LevelSelector {
  public:
   explicit LevelSelector(std::span<const LevelGeometry> levels);
   std::size_t select(double footprint) const;
@@ -81,7 +84,7 @@ class LevelSelector {
 // locks (open addressing, linear probing, a bounded number of probes). A failed
 // insertion is not an error: some missing brick of the frame was recorded, so
 // the next frame still makes progress (§3.5.3).
-class MissingBrickSet {
+class BRICKFMT_API MissingBrickSet {
  public:
   static constexpr int kMaxProbes = 10;
   explicit MissingBrickSet(std::size_t capacity);  // rounded up to a power of two, ≥ 16
@@ -113,7 +116,7 @@ struct PageReport {
 // During a frame any number of threads call lookup(); the pool changes only in
 // page_in(), between frames, so lookups need no locks. The coarsest level is
 // pinned: every ray always has some data to show (Algorithm 1, line 6).
-class BrickPool {
+class BRICKFMT_API BrickPool {
  public:
   BrickPool(const BrickSource& source, std::uint32_t component, std::uint64_t budget_bytes, CachePolicy policy);
   ~BrickPool();

@@ -15,13 +15,14 @@
 #include <string>
 #include <vector>
 
+#include "brickfmt/export.hpp"
 #include "brickfmt/format.hpp"
 #include "brickfmt/io.hpp"
 #include "brickfmt/status.hpp"
 
 namespace brickfmt {
 
-class Reader {
+class BRICKFMT_API Reader {
  public:
   // Errors: kIo, kCorrupt (the message names the byte offset or brick), kUnsupported.
   static Result<Reader> open(const std::string& path);

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "brickfmt/brick_cache.hpp"
+#include "brickfmt/export.hpp"
 #include "brickfmt/format.hpp"
 #include "brickfmt/reader.hpp"
 #include "brickfmt/slab_source.hpp"
@@ -32,7 +33,7 @@ struct RebrickedRecord {
   bool exact = false;
 };
 
-class RebrickedView {
+class BRICKFMT_API RebrickedView {
  public:
   // Errors: kInvalidArgument (inner size 0 or larger than the stored one, ghost > 4).
   static Result<RebrickedView> create(BrickCache& cache, const Vec3u& inner, std::uint32_t ghost);
@@ -69,7 +70,7 @@ class RebrickedView {
 // Level L of a .brick file as a SlabSource (through a cache), so that a file can
 // be converted again — with other bricks, ghosts, codec or layout — without the
 // original input. Slabs come from one row of stored bricks at a time.
-class BrickFileSource final : public SlabSource {
+class BRICKFMT_API BrickFileSource final : public SlabSource {
  public:
   BrickFileSource(BrickCache& cache, std::size_t level = 0);
   const VolumeDesc& describe() const override { return desc_; }

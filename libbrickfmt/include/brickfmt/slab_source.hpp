@@ -7,12 +7,13 @@
 #include <cstdint>
 #include <span>
 
+#include "brickfmt/export.hpp"
 #include "brickfmt/status.hpp"
 #include "brickfmt/types.hpp"
 
 namespace brickfmt {
 
-class SlabSource {
+class BRICKFMT_API SlabSource {
  public:
   virtual ~SlabSource() = default;
 

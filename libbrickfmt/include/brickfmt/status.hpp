@@ -24,8 +24,6 @@ enum class ErrorCode : std::uint8_t {
   kInternal = 7,         // a bug: an invariant did not hold
 };
 
-const char* error_code_name(ErrorCode code);
-
 class [[nodiscard]] Status {
  public:
   Status() = default;

@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "brickfmt/export.hpp"
+
 namespace brickfmt {
 
 // Pinned numeric IDs, written into files: never reorder or reuse.
@@ -29,14 +31,14 @@ enum class VoxelType : std::uint8_t {
 inline constexpr int kVoxelTypeCount = 10;
 
 // Bytes of one scalar (one component) of this type.
-std::size_t voxel_type_size(VoxelType t);
-bool voxel_type_is_float(VoxelType t);
-bool voxel_type_is_signed(VoxelType t);
+BRICKFMT_API std::size_t voxel_type_size(VoxelType t);
+BRICKFMT_API bool voxel_type_is_float(VoxelType t);
+BRICKFMT_API bool voxel_type_is_signed(VoxelType t);
 // "uint8", "int8", "uint16", ..., "float32", "float64".
-const char* voxel_type_name(VoxelType t);
+BRICKFMT_API const char* voxel_type_name(VoxelType t);
 // Accepts the names above and the short forms u8 i8 u16 ... f32 f64, float, double.
-std::optional<VoxelType> parse_voxel_type(std::string_view name);
-bool voxel_type_from_id(std::uint8_t id, VoxelType* out);
+BRICKFMT_API std::optional<VoxelType> parse_voxel_type(std::string_view name);
+BRICKFMT_API bool voxel_type_from_id(std::uint8_t id, VoxelType* out);
 
 using Vec3u = std::array<std::uint64_t, 3>;
 using Vec3i = std::array<std::int64_t, 3>;
@@ -47,8 +49,8 @@ inline std::uint64_t ceil_div(std::uint64_t a, std::uint64_t b) { return a / b +
 
 // Ordered key/value text. Keys are unique; order is kept as inserted.
 using Metadata = std::vector<std::pair<std::string, std::string>>;
-void set_metadata(Metadata& m, std::string key, std::string value);
-const std::string* find_metadata(const Metadata& m, std::string_view key);
+BRICKFMT_API void set_metadata(Metadata& m, std::string key, std::string value);
+BRICKFMT_API const std::string* find_metadata(const Metadata& m, std::string_view key);
 
 // What a volume is, independent of how it is stored.
 // Voxels are laid out x fastest, then y, then z; components interleaved;

@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <span>
+#include <string>
 
 #include "brickfmt/codec.hpp"
 #include "brickfmt/status.hpp"
@@ -21,6 +22,9 @@ namespace brickfmt::detail {
 // The level `spec` means (0 → the codec's default). invalid_argument when the level is
 // outside the codec's range (see parse_codec_spec) or the id is unknown.
 Result<int> resolve_codec_level(const CodecSpec& spec);
+
+// How refusals name a lossy chain's lossy part: "the zfp codec", "quantize 8".
+std::string lossy_part_name(const CodecChain& chain);
 
 // Worst-case compressed size of `raw_size` bytes; a buffer of this size never overflows.
 std::size_t compress_bound(const CodecSpec& spec, std::size_t raw_size);

@@ -16,19 +16,14 @@
 #include <span>
 #include <vector>
 
+#include "brickfmt/payload.hpp"
 #include "brickfmt/status.hpp"
 #include "brickfmt/types.hpp"
 
 namespace brickfmt::detail {
 
 // What a brick's raw bytes hold: the stored box extent and the voxel description.
-struct BrickShape {
-  VoxelType type = VoxelType::kF32;
-  std::uint32_t components = 1;
-  Vec3u dims{1, 1, 1};
-  std::uint64_t voxels() const { return product(dims); }
-  std::uint64_t raw_bytes() const { return voxels() * components * voxel_type_size(type); }
-};
+using BrickShape = PayloadShape;
 
 // zfp: for each component, one zfp stream (full header, then the fixed-accuracy
 // coded field of that component), preceded by a table of the C stream lengths (u32).

@@ -125,7 +125,7 @@ std::vector<std::byte> encode_index(const IndexContents& index) {
   w.put<std::uint8_t>(static_cast<std::uint8_t>(v.components));
   w.put<std::uint8_t>(static_cast<std::uint8_t>(d.ghost));
   w.put<std::uint8_t>(static_cast<std::uint8_t>(d.layout));
-  w.put<std::uint8_t>(static_cast<std::uint8_t>(d.filter));
+  w.put<std::uint8_t>(static_cast<std::uint8_t>(d.downsample));
   w.put<std::uint8_t>(static_cast<std::uint8_t>(d.codec.id));
   w.put<std::int8_t>(static_cast<std::int8_t>(d.codec.level));
   w.put<std::uint8_t>(0);
@@ -250,7 +250,7 @@ Status decode_header(ByteReader& r, FileDescription& d, std::uint32_t* level_cou
   if (layout > 3) return corrupt("unknown layout id " + std::to_string(layout) + at(95));
   d.layout = static_cast<Layout>(layout);
   if (filter > 5) return corrupt("unknown downsampling filter id " + std::to_string(filter) + at(96));
-  d.filter = static_cast<DownsampleFilter>(filter);
+  d.downsample = static_cast<DownsampleFilter>(filter);
   if (!codec_id_from_u8(codec, &d.codec.id))
     return unknown_feature(d, "unknown codec id " + std::to_string(codec) + at(97));
   d.codec.level = level;

@@ -42,7 +42,7 @@ void histogram_bin_range(VoxelType type, std::uint32_t bin, ScalarBits* lo, Scal
   });
 }
 
-const char* filter_name(DownsampleFilter f) {
+const char* downsample_filter_name(DownsampleFilter f) {
   switch (f) {
     case DownsampleFilter::kMean:
       return "mean";
@@ -70,10 +70,10 @@ const char* lossy_method_name(LossyMethod m) {
   return "unknown";
 }
 
-std::optional<DownsampleFilter> parse_filter(std::string_view name) {
+std::optional<DownsampleFilter> parse_downsample_filter(std::string_view name) {
   for (int i = 0; i <= 5; ++i) {
     auto f = static_cast<DownsampleFilter>(i);
-    if (name == filter_name(f)) return f;
+    if (name == downsample_filter_name(f)) return f;
   }
   return std::nullopt;
 }

@@ -1,5 +1,6 @@
 // Cutting one brick out of a level's plane window (with its clamped ghost
-// shell), its statistics, and its encoding: shuffle, compress, checksum.
+// shell), its statistics, and its record: the payload the codec chain makes of it
+// (codec/payload_encoder.hpp), or none for a constant brick; the checksum.
 #pragma once
 
 #include <cstddef>
@@ -10,33 +11,20 @@
 
 #include "brickfmt/builder.hpp"
 #include "brickfmt/format.hpp"
-#include "build/plane_ring.hpp"
+#include "builder/plane_ring.hpp"
+#include "codec/payload_encoder.hpp"
 
 namespace brickfmt::detail {
 
-struct EncodeSettings {
-  VoxelType type = VoxelType::kU8;
-  std::uint32_t components = 1;
+// The chain as the encoder runs it, and where bricks are cut.
+struct EncodeSettings : ChainSettings {
   std::uint32_t ghost = 0;
   Vec3u brick_inner{1, 1, 1};
-  CodecSpec codec;  // a lossless codec: the requested one, or (zfp) the one for bricks zfp cannot hold
-  ShuffleMode shuffle = ShuffleMode::kAuto;
-  double zfp_accuracy = 0;     // > 0: zfp in fixed-accuracy mode first (format 1.2)
-  unsigned quantize_bits = 0;  // 8 or 16: quantise, then `codec` (format 1.2)
-  bool lossy() const { return zfp_accuracy > 0 || quantize_bits != 0; }
-};
-
-// What lossy coding did to one brick: 0 and 0 for a brick stored exactly.
-struct BrickLoss {
-  double max_abs_error = 0;  // measured over the whole stored box
-  double nominal = 0;        // zfp: the tolerance; quantise: the largest scale/2
-  bool lossy = false;
 };
 
 // Per-thread buffers, reused from brick to brick.
-struct EncodeScratch {
-  std::vector<std::byte> raw, shuffled, compressed, sample;
-  std::vector<std::byte> decoded, quantized, zfp;  // lossy coding: the decoded brick and the transforms' output
+struct EncodeScratch : PayloadScratch {
+  std::vector<std::byte> raw;  // the brick's stored box, as cut
   // Histogram counts of the inner voxels, [component][bin], since the last merge.
   std::vector<std::uint64_t> histogram;
   std::vector<std::uint64_t> nan_counts;

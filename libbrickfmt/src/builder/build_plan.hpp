@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "brickfmt/builder.hpp"
-#include "build/brick_encoder.hpp"
+#include "builder/brick_encoder.hpp"
 
 namespace brickfmt::detail {
 
@@ -21,8 +21,12 @@ struct BuildPlan {
   std::vector<SubBrickShape> sub_bricks;  // validated, without duplicates
 };
 
-// Errors: kInvalidArgument.
+// resolve_build_options, then the file description and encoder settings from the
+// resolved options. Errors: kInvalidArgument.
 Result<BuildPlan> resolve_build_plan(const VolumeDesc& volume, const BuildOptions& options);
+
+// estimate_build_memory for options resolve_build_options returned.
+std::uint64_t estimate_resolved_memory(const VolumeDesc& volume, const BuildOptions& resolved);
 
 // Slots in a level's plane window: the z extent of a brick with ghosts, at
 // least 2 (the non-mean filters read the previous plane from it), at most nz.

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "brickfmt/builder.hpp"
-#include "build/brick_stager.hpp"
-#include "build/build_plan.hpp"
+#include "builder/brick_stager.hpp"
+#include "builder/build_plan.hpp"
 
 namespace brickfmt::detail {
 

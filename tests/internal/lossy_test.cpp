@@ -126,7 +126,7 @@ void zfp_case(const std::string& kind, double tol) {
   TempDir dir;
   BuildOptions opt;
   opt.brick_inner = {8, 8, 8};
-  opt.codec = CodecSpec{CodecId::kZfp, 0, tol};
+  opt.chain.codec = CodecSpec{CodecId::kZfp, 0, tol};
   auto r = build(desc_of<T>(dims), bytes_of(input), opt, dir.file("z.brick"));
   ASSERT_TRUE(r) << r.status().message();
   ASSERT_TRUE(r->description().lossy);
@@ -154,7 +154,7 @@ TEST(LossyZfp, CompressesSmoothDataAndFallsBackWhereZfpCannotHold) {
   TempDir dir;
   BuildOptions opt;
   opt.brick_inner = {16, 16, 16};
-  opt.codec = CodecSpec{CodecId::kZfp, 0, 1e-3};
+  opt.chain.codec = CodecSpec{CodecId::kZfp, 0, 1e-3};
   const auto smooth = make_field<float>(dims, "smooth");
   auto r = build(desc_of<float>(dims), bytes_of(smooth), opt, dir.file("s.brick"));
   ASSERT_TRUE(r);
@@ -178,7 +178,7 @@ TEST(LossyZfp, MultiComponentFloat64) {
   BuildOptions opt;
   opt.brick_inner = {6, 6, 6};
   opt.ghost = 2;
-  opt.codec = CodecSpec{CodecId::kZfp, 0, 1e-9};
+  opt.chain.codec = CodecSpec{CodecId::kZfp, 0, 1e-9};
   auto r = build(desc_of<double>(dims, 3), bytes_of(input), opt, dir.file("c.brick"));
   ASSERT_TRUE(r);
   check_file(*r, input, 1e-9);
@@ -192,8 +192,7 @@ void quantize_case(unsigned bits, const std::string& kind, CodecSpec codec) {
   TempDir dir;
   BuildOptions opt;
   opt.brick_inner = {8, 8, 8};
-  opt.codec = codec;
-  opt.quantize_bits = bits;
+  opt.chain = make_codec_chain(codec, ShuffleMode::kAuto, bits);
   auto r = build(desc_of<T>(dims), bytes_of(input), opt, dir.file("q.brick"));
   ASSERT_TRUE(r) << r.status().message();
   const LossyInfo& l = *r->description().lossy;
@@ -242,9 +241,9 @@ TEST(LossySpecials, BricksWithNanOrInfAreExact) {
     BuildOptions opt;
     opt.brick_inner = {8, 8, 8};
     if (method == 0)
-      opt.codec = CodecSpec{CodecId::kZfp, 0, 1e-4};
+      opt.chain.codec = CodecSpec{CodecId::kZfp, 0, 1e-4};
     else
-      opt.quantize_bits = 16;
+      opt.chain = make_codec_chain(opt.chain.codec, opt.chain.shuffle(), 16);
     auto r = build(desc_of<float>(dims), bytes_of(input), opt, dir.file("n.brick"));
     ASSERT_TRUE(r);
     const LossyInfo& l = *r->description().lossy;
@@ -270,9 +269,9 @@ TEST(LossyOptions, IntegerInputAndBadCombinationsAreRefused) {
   for (int i = 0; i < 2; ++i) {
     BuildOptions opt;
     if (i == 0)
-      opt.codec = CodecSpec{CodecId::kZfp, 0, 1e-3};
+      opt.chain.codec = CodecSpec{CodecId::kZfp, 0, 1e-3};
     else
-      opt.quantize_bits = 8;
+      opt.chain = make_codec_chain(opt.chain.codec, opt.chain.shuffle(), 8);
     MemorySource src(d, data);
     auto r = build_file(src, opt, dir.file("i.brick"));
     ASSERT_FALSE(r);
@@ -283,19 +282,19 @@ TEST(LossyOptions, IntegerInputAndBadCombinationsAreRefused) {
   const auto f = make_field<float>({8, 8, 8}, "smooth");
   const auto fd = desc_of<float>({8, 8, 8});
   BuildOptions both;
-  both.codec = CodecSpec{CodecId::kZfp, 0, 1e-3};
-  both.quantize_bits = 8;
+  both.chain.codec = CodecSpec{CodecId::kZfp, 0, 1e-3};
+  both.chain = make_codec_chain(both.chain.codec, both.chain.shuffle(), 8);
   EXPECT_FALSE(build(fd, bytes_of(f), both, dir.file("b.brick")));
   BuildOptions width;
-  width.quantize_bits = 12;
+  width.chain = make_codec_chain(width.chain.codec, width.chain.shuffle(), 12);
   EXPECT_FALSE(build(fd, bytes_of(f), width, dir.file("w.brick")));
   BuildOptions sub;
-  sub.quantize_bits = 8;
+  sub.chain = make_codec_chain(sub.chain.codec, sub.chain.shuffle(), 8);
   sub.brick_inner = {8, 8, 8};
-  sub.sub_brick_stats.push_back({{4, 4, 4}, 1});
+  sub.sub_brick_stats.emplace().push_back({{4, 4, 4}, 1});
   EXPECT_FALSE(build(fd, bytes_of(f), sub, dir.file("s.brick")));
   BuildOptions zero;
-  zero.codec = CodecSpec{CodecId::kZfp, 0, 0.0};
+  zero.chain.codec = CodecSpec{CodecId::kZfp, 0, 0.0};
   EXPECT_FALSE(build(fd, bytes_of(f), zero, dir.file("z.brick")));
 }
 
@@ -328,8 +327,8 @@ TEST(LossyShapes, OneVoxelAndPrimeSizes) {
       BuildOptions opt;
       opt.brick_inner = {5, 3, 7};
       opt.ghost = method == 2 ? 0 : 1;
-      if (method == 0) opt.codec = CodecSpec{CodecId::kZfp, 0, 1e-2};
-      if (method >= 1) opt.quantize_bits = method == 1 ? 8 : 16;
+      if (method == 0) opt.chain.codec = CodecSpec{CodecId::kZfp, 0, 1e-2};
+      if (method >= 1) opt.chain = make_codec_chain(opt.chain.codec, opt.chain.shuffle(), method == 1 ? 8 : 16);
       auto r = build(desc_of<float>(dims), bytes_of(input), opt, dir.file("p.brick"));
       ASSERT_TRUE(r) << r.status().message();
       const double bound = r->description().lossy->max_abs_error;
@@ -352,9 +351,9 @@ TEST(LossyBuild, ByteIdenticalForAnyThreadCount) {
       opt.brick_inner = {8, 8, 8};
       opt.threads = threads;
       if (method == 0)
-        opt.codec = CodecSpec{CodecId::kZfp, 0, 1e-4};
+        opt.chain.codec = CodecSpec{CodecId::kZfp, 0, 1e-4};
       else
-        opt.quantize_bits = 8, opt.codec = CodecSpec{CodecId::kZstd, 1};
+        opt.chain = make_codec_chain(CodecSpec{CodecId::kZstd, 1}, ShuffleMode::kAuto, 8);
       const std::string path = dir.file("t" + std::to_string(threads) + ".brick");
       ASSERT_TRUE(build(desc_of<float>(dims), bytes_of(input), opt, path));
       files.push_back(read_whole_file(path));

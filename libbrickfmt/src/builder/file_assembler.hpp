@@ -3,7 +3,7 @@
 #pragma once
 
 #include "brickfmt/builder.hpp"
-#include "build/brick_stager.hpp"
+#include "builder/brick_stager.hpp"
 #include "format/index_codec.hpp"
 #include "io/output_file.hpp"
 

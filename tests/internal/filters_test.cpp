@@ -8,7 +8,7 @@
 
 #include "brickfmt/builder.hpp"
 #include "brickfmt/reader.hpp"
-#include "build/downsample_filters.hpp"
+#include "builder/downsample_filters.hpp"
 #include "memory_source.hpp"
 
 namespace brickfmt {
@@ -101,12 +101,12 @@ TEST(Filters, WholeBuildMatchesFootprintDefinition) {
     testing::MemorySource src(desc, testing::to_bytes(v));
     testing::TempDir tmp;
     BuildOptions opt;
-    opt.filter = f;
+    opt.downsample = f;
     opt.brick_inner = {4, 4, 4};
     ASSERT_TRUE(build_file(src, opt, tmp.file("f.brick")));
     auto r = Reader::open(tmp.file("f.brick"));
     ASSERT_TRUE(r);
-    EXPECT_EQ(r->description().filter, f);
+    EXPECT_EQ(r->description().downsample, f);
     std::vector<std::int16_t> prev = v;
     for (std::size_t k = 1; k < r->level_count(); ++k) {
       const auto& lv = r->level(k);
@@ -139,10 +139,10 @@ TEST(Filters, WholeBuildMatchesFootprintDefinition) {
                   i = j;
                 }
               }
-              ASSERT_EQ(g[(z * lv.dims[1] + y) * lv.dims[0] + x], want) << filter_name(f) << " level " << k;
+              ASSERT_EQ(g[(z * lv.dims[1] + y) * lv.dims[0] + x], want) << downsample_filter_name(f) << " level " << k;
             }
       } else {
-        ASSERT_EQ(g, reference_level(v, dims, lv, f)) << filter_name(f) << " level " << k;
+        ASSERT_EQ(g, reference_level(v, dims, lv, f)) << downsample_filter_name(f) << " level " << k;
       }
       prev = g;
     }

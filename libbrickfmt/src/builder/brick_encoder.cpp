@@ -1,4 +1,4 @@
-#include "build/brick_encoder.hpp"
+#include "builder/brick_encoder.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,6 @@
 #include <limits>
 
 #include "codec/checksum.hpp"
-#include "codec/codec.hpp"
-#include "codec/lossy.hpp"
 #include "format/scalar_traits.hpp"
 
 namespace brickfmt::detail {
@@ -125,25 +123,6 @@ bool all_voxels_equal(const std::byte* data, std::size_t bytes, std::size_t voxe
   return bytes <= voxel_bytes || std::memcmp(data, data + voxel_bytes, bytes - voxel_bytes) == 0;
 }
 
-// Compresses a sample from the middle of the brick both ways; true when the
-// shuffled sample is smaller.
-Result<bool> shuffle_helps(const EncodeSettings& s, std::span<const std::byte> raw, std::size_t scalar,
-                           EncodeScratch& scratch) {
-  constexpr std::size_t kSample = 16384;
-  const std::size_t unit = scalar * s.components;
-  std::size_t n = std::min(raw.size(), kSample) / unit * unit;
-  if (n == 0) return false;
-  const std::size_t start = (raw.size() / 2 - std::min(raw.size() / 2, n / 2)) / unit * unit;
-  const auto sample = raw.subspan(start, n);
-  scratch.sample.resize(n + compress_bound(s.codec, n));
-  auto shuffled = std::span(scratch.sample).first(n);
-  auto out = std::span(scratch.sample).subspan(n);
-  shuffle_bytes(sample, shuffled, scalar);
-  BRICKFMT_ASSIGN_OR_RETURN(std::size_t plain_size, compress(s.codec, sample, out));
-  BRICKFMT_ASSIGN_OR_RETURN(std::size_t shuffled_size, compress(s.codec, shuffled, out));
-  return shuffled_size < plain_size;
-}
-
 }  // namespace
 
 void gather_brick(const EncodeSettings& s, const PlaneRing& ring, const Vec3u& level_dims, const Vec3u& pos,
@@ -178,77 +157,12 @@ void gather_brick(const EncodeSettings& s, const PlaneRing& ring, const Vec3u& l
 
 namespace {
 
-// The lossless part of the pipeline: optional shuffle by `scalar`, then the codec; the
-// input itself (codec none, no filters) when that does not shrink it. Sets the record's
-// codec, level and shuffle bit.
-Result<std::span<const std::byte>> compress_lossless(const EncodeSettings& s, std::span<const std::byte> input,
-                                                     std::size_t scalar, EncodeScratch& scratch, BrickRecord* record) {
-  const std::size_t bytes = input.size();
-  if (s.codec.id == CodecId::kNone) return input;
-  bool shuffle = false;
-  if (scalar > 1 && s.shuffle != ShuffleMode::kOff) {
-    if (s.shuffle == ShuffleMode::kOn) {
-      shuffle = true;
-    } else {
-      BRICKFMT_ASSIGN_OR_RETURN(shuffle, shuffle_helps(s, input, scalar, scratch));
-    }
-  }
-  if (shuffle) {
-    scratch.shuffled.resize(bytes);
-    shuffle_bytes(input, scratch.shuffled, scalar);
-  }
-  scratch.compressed.resize(compress_bound(s.codec, bytes));
-  BRICKFMT_ASSIGN_OR_RETURN(
-      std::size_t n,
-      compress(s.codec, shuffle ? std::span<const std::byte>(scratch.shuffled) : input, scratch.compressed));
-  if (n >= bytes) return input;
-  record->codec = s.codec.id;
-  record->codec_level = static_cast<std::int8_t>(s.codec.level);
-  record->filters = shuffle ? kFilterShuffle : 0;
-  return std::span<const std::byte>(scratch.compressed).first(n);
-}
-
 void statistics_of(const EncodeSettings& s, const std::byte* data, const Vec3u& stored, EncodeScratch& scratch,
                    BrickRecord* record) {
   dispatch_voxel_type(s.type, [&](auto t) {
     using T = decltype(t);
     brick_statistics<T>(reinterpret_cast<const T*>(data), stored, s.components, s.ghost, scratch, record);
   });
-}
-
-// Tries the lossy transform on scratch.raw. On success fills record and loss, leaves the
-// decoded brick in scratch.decoded and returns the bytes to store; an empty span means
-// "store this brick exactly".
-Result<std::span<const std::byte>> encode_lossy(const EncodeSettings& s, const Vec3u& stored, EncodeScratch& scratch,
-                                                BrickRecord* record, BrickLoss* loss) {
-  const BrickShape shape{s.type, s.components, stored};
-  const std::size_t raw_bytes = scratch.raw.size();
-  if (!all_finite(s.type, scratch.raw)) return std::span<const std::byte>{};  // NaN/±Inf: exact, spec §8.7
-  scratch.decoded.resize(raw_bytes);
-  if (s.zfp_accuracy > 0) {
-    BRICKFMT_RETURN_IF_ERROR(zfp_encode(shape, s.zfp_accuracy, scratch.raw, &scratch.zfp));
-    if (scratch.zfp.size() >= raw_bytes) return std::span<const std::byte>{};
-    BRICKFMT_RETURN_IF_ERROR(zfp_decode(shape, scratch.zfp, scratch.decoded));
-    const double err = measure_error(s.type, scratch.raw, scratch.decoded);
-    if (!(err <= s.zfp_accuracy)) return std::span<const std::byte>{};  // zfp missed the tolerance: exact
-    record->codec = CodecId::kZfp;
-    record->codec_level = 0;
-    record->filters = 0;
-    *loss = {err, s.zfp_accuracy, true};
-    return std::span<const std::byte>(scratch.zfp);
-  }
-  const std::uint64_t qbytes = quantized_bytes(shape, s.quantize_bits);
-  if (qbytes >= raw_bytes) return std::span<const std::byte>{};
-  scratch.quantized.resize(qbytes);
-  const double half_step = quantize(shape, s.quantize_bits, scratch.raw, scratch.quantized);
-  if (half_step < 0) return std::span<const std::byte>{};
-  BRICKFMT_RETURN_IF_ERROR(dequantize(shape, s.quantize_bits, scratch.quantized, scratch.decoded));
-  const double err = measure_error(s.type, scratch.raw, scratch.decoded);
-  if (!std::isfinite(err)) return std::span<const std::byte>{};
-  BRICKFMT_ASSIGN_OR_RETURN(auto bytes, compress_lossless(s, scratch.quantized, s.quantize_bits / 8, scratch, record));
-  record->filters |= s.quantize_bits == 8 ? kFilterQuantize8 : kFilterQuantize16;
-  *loss = {err, half_step, true};
-  return bytes;
 }
 
 }  // namespace
@@ -265,35 +179,29 @@ Result<std::span<const std::byte>> encode_brick(const EncodeSettings& s, const P
 
   *record = BrickRecord{};
   *loss = BrickLoss{};
-  const bool constant = all_voxels_equal(scratch.raw.data(), raw_bytes, vb);
-  if (s.lossy() && !constant) {
-    BRICKFMT_ASSIGN_OR_RETURN(auto bytes, encode_lossy(s, stored, scratch, record, loss));
-    if (!bytes.empty()) {
-      // Statistics of what a reader will decode: min/max bound the decoded voxels exactly.
-      statistics_of(s, scratch.decoded.data(), stored, scratch, record);
-      record->stored_bytes = bytes.size();
-      record->checksum = checksum64(bytes);
-      return bytes;
-    }
-    *record = BrickRecord{};
-    *loss = BrickLoss{};
+  if (!all_voxels_equal(scratch.raw.data(), raw_bytes, vb)) {
+    BRICKFMT_ASSIGN_OR_RETURN(const EncodedPayload e,
+                              encode_payload(s, BrickShape{s.type, s.components, stored}, scratch.raw, scratch));
+    record->codec = e.codec;
+    record->codec_level = e.codec_level;
+    record->filters = e.filters;
+    *loss = e.loss;
+    // Statistics of what a reader will decode: with lossy coding min/max bound the decoded voxels exactly.
+    statistics_of(s, e.loss.lossy ? scratch.decoded.data() : scratch.raw.data(), stored, scratch, record);
+    record->stored_bytes = e.bytes.size();
+    record->checksum = checksum64(e.bytes);
+    return e.bytes;
   }
   statistics_of(s, scratch.raw.data(), stored, scratch, record);
-  if (constant) {
-    // The exact bits of the one value (for floats, the min/max above may
-    // differ from them only for -0.0 vs +0.0 or NaN payloads).
-    for (std::uint32_t c = 0; c < s.components; ++c) {
-      ScalarBits v;
-      std::memcpy(v.bytes.data(), scratch.raw.data() + c * scalar, scalar);
-      record->min[c] = record->max[c] = v;
-    }
-    record->flags = kBrickConstant;
-    return std::span<const std::byte>{};
+  // The exact bits of the one value (for floats, the min/max above may differ from
+  // them only for -0.0 vs +0.0 or NaN payloads).
+  for (std::uint32_t c = 0; c < s.components; ++c) {
+    ScalarBits v;
+    std::memcpy(v.bytes.data(), scratch.raw.data() + c * scalar, scalar);
+    record->min[c] = record->max[c] = v;
   }
-  BRICKFMT_ASSIGN_OR_RETURN(auto stored_bytes, compress_lossless(s, scratch.raw, scalar, scratch, record));
-  record->stored_bytes = stored_bytes.size();
-  record->checksum = checksum64(stored_bytes);
-  return stored_bytes;
+  record->flags = kBrickConstant;
+  return std::span<const std::byte>{};
 }
 
 }  // namespace brickfmt::detail

@@ -1,16 +1,15 @@
 #include "brickfmt/builder.hpp"
 
-#include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
 
-#include "build/brick_stager.hpp"
-#include "build/build_plan.hpp"
-#include "build/cascade.hpp"
-#include "build/file_assembler.hpp"
+#include "builder/brick_stager.hpp"
+#include "builder/build_plan.hpp"
+#include "builder/cascade.hpp"
+#include "builder/file_assembler.hpp"
 #include "io/output_file.hpp"
 
 namespace brickfmt {
@@ -51,7 +50,7 @@ Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, 
     return out_of_memory("the memory budget of " + mib(plan.memory_budget) + " cannot hold the " +
                          mib(plan.working_bytes) + " of plane windows and buffers this volume needs with " +
                          std::to_string(plan.desc.brick_inner[2]) +
-                         "-voxel bricks along z; raise --memory or use a smaller brick");
+                         "-voxel bricks along z; raise the memory budget or use a smaller brick");
   }
   // Create the output first, so that an unwritable directory fails before any work.
   BRICKFMT_ASSIGN_OR_RETURN(OutputFile out, OutputFile::create(output_path));
@@ -59,9 +58,10 @@ Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, 
   if (dir.empty()) dir = ".";
   BrickStager stager(plan.record_count, plan.memory_budget - plan.working_bytes, dir);
 
-  // An explicit thread count is honoured even above the core count (TBB would
-  // otherwise cap the workers at cores - 1). The control is process-wide while it lives.
-  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, plan.threads);
+  // The build's own arena: its parallel loops use at most plan.threads threads, and no
+  // process-wide limit is set, so the host program's TBB work (and other builds running
+  // at the same time) keep their own concurrency. More threads than TBB's global limit
+  // (the core count, unless the host raised it) are not created.
   tbb::task_arena arena(static_cast<int>(plan.threads));
   Result<CascadeResult> cascade = internal_error("not run");
   arena.execute([&] { cascade = run_cascade(source, plan, stager, options.progress); });

@@ -1,4 +1,4 @@
-#include "build/brick_stager.hpp"
+#include "builder/brick_stager.hpp"
 
 #include <cstring>
 

@@ -1,4 +1,4 @@
-#include "build/cascade.hpp"
+#include "builder/cascade.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -9,10 +9,10 @@
 #include <limits>
 #include <mutex>
 
-#include "build/downsample_filters.hpp"
-#include "build/plane_ring.hpp"
-#include "build/sub_brick_stats.hpp"
-#include "build/wide_sum.hpp"
+#include "builder/downsample_filters.hpp"
+#include "builder/plane_ring.hpp"
+#include "builder/sub_brick_stats.hpp"
+#include "builder/wide_sum.hpp"
 #include "format/scalar_traits.hpp"
 
 namespace brickfmt::detail {
@@ -70,7 +70,7 @@ class Cascade {
       L.nan_counts.assign(comps_, 0);
       if (k + 1 < levels.size()) {
         for (int a = 0; a < 3; ++a) L.halve_to_next[a] = levels[k + 1].factors[a] != levels[k].factors[a];
-        if (plan.desc.filter == DownsampleFilter::kMean) {
+        if (plan.desc.downsample == DownsampleFilter::kMean) {
           L.pending.resize(levels[k + 1].dims[0] * levels[k + 1].dims[1] * comps_);
         }
       }
@@ -205,7 +205,7 @@ class Cascade {
     const bool hz = L.halve_to_next[2];
     const bool complete = !hz || (z % 2 == 1) || z + 1 == L.geom.dims[2];
     const std::uint64_t zn = hz ? z / 2 : z;
-    if (plan_.desc.filter == DownsampleFilter::kMean) {
+    if (plan_.desc.downsample == DownsampleFilter::kMean) {
       accumulate_sums(L, N, z, wide, /*first=*/!hz || z % 2 == 0);
       if (!complete) return Status::ok();
       round_means(N, zn, L.pending.data());
@@ -309,7 +309,7 @@ class Cascade {
     const std::uint64_t zn = L.halve_to_next[2] ? z / 2 : z;
     T* out = reinterpret_cast<T*>(N.ring.plane(zn));
     const std::uint32_t comps = comps_;
-    const DownsampleFilter filter = plan_.desc.filter;
+    const DownsampleFilter filter = plan_.desc.downsample;
     tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, my, 8), [&](const auto& r) {
       T children[8];
       for (std::uint64_t yo = r.begin(); yo != r.end(); ++yo) {

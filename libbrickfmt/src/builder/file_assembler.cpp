@@ -1,4 +1,4 @@
-#include "build/file_assembler.hpp"
+#include "builder/file_assembler.hpp"
 
 #include "brickfmt/layout.hpp"
 #include "codec/checksum.hpp"
