@@ -43,5 +43,8 @@ add_test(NAME cli_tools COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
 # The layering (docs/ARCHITECTURE.md): which room may include what, tests compile no tool
 # source and reach internals only through brickfmt_internal.
 add_test(NAME layering_includes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_includes.sh ${PROJECT_SOURCE_DIR})
-# What the shared library exports: the public API only, under a ceiling.
-add_test(NAME exported_symbols COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_exports.sh $<TARGET_FILE:brickfmt>)
+# What the shared library exports: the public API only, under a ceiling (of the release
+# library; a sanitizer build adds its runtime's hooks).
+if(NOT BRICKFMT_SANITIZE)
+  add_test(NAME exported_symbols COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_exports.sh $<TARGET_FILE:brickfmt>)
+endif()

@@ -83,13 +83,16 @@ while IFS=: read -r file line inc; do
 done < <(includes "${files[@]}")
 
 # 4. The library's rooms.
+declare -A unknown_room=()
 mapfile -t files < <(sources_in libbrickfmt/src)
 while IFS=: read -r file line inc; do
   room="${file#libbrickfmt/src/}"
   room="${room%%/*}"
   name="${inc#<}"
   if [ -z "${may_use[$room]+set}" ]; then
-    fail "$file: libbrickfmt/src/$room is not a room of docs/ARCHITECTURE.md (add it there and here)"
+    [ -z "${unknown_room[$room]+set}" ] &&
+      fail "libbrickfmt/src/$room/ is not a room of docs/ARCHITECTURE.md (add it there and here)"
+    unknown_room[$room]=1
     continue
   fi
   if [[ "$inc" == \<* ]]; then

@@ -9,14 +9,12 @@
 
 #include "brickfmt/builder.hpp"
 #include "codec/codec.hpp"
+#include "format/index_codec.hpp"
 
 namespace brickfmt {
 namespace {
 
-// Readers refuse metadata beyond these (spec: Metadata).
 constexpr std::size_t kMaxMetadataEntries = 1000000;
-constexpr std::size_t kMaxMetadataKey = 64 * 1024;
-constexpr std::size_t kMaxMetadataValue = 16 * 1024 * 1024;
 
 Status check_levels(const VolumeDesc& volume, const Vec3u& brick_inner) {
   const std::vector<LevelGeometry> levels = plan_levels(volume.dims, volume.spacing, volume.origin, brick_inner);
@@ -38,13 +36,16 @@ Status check_levels(const VolumeDesc& volume, const Vec3u& brick_inner) {
   return Status::ok();
 }
 
-// The file's metadata is the source's with extra_metadata added (last value of a key wins).
+// The file's metadata is the source's with extra_metadata added, each key once (the last
+// value wins), as resolve_build_plan makes it.
 Status check_metadata(const Metadata& source, const Metadata& extra) {
-  Metadata merged = source;
-  for (const auto& [k, v] : extra) set_metadata(merged, k, v);
+  Metadata with_extra = source;
+  for (const auto& [k, v] : extra) set_metadata(with_extra, k, v);
+  Metadata merged;
+  for (const auto& [k, v] : with_extra) set_metadata(merged, k, v);
   if (merged.size() > kMaxMetadataEntries) return invalid_argument("more than a million metadata entries");
   for (const auto& [k, v] : merged) {
-    if (k.size() > kMaxMetadataKey || v.size() > kMaxMetadataValue) {
+    if (k.size() > detail::kMaxMetadataKeyBytes || v.size() > detail::kMaxMetadataValueBytes) {
       return invalid_argument("metadata key '" + k.substr(0, 64) + "' or its value is longer than 64 KiB / 16 MiB");
     }
   }

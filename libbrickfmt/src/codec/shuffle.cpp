@@ -144,9 +144,9 @@ std::size_t unshuffle8_sse2(const u8* in, u8* out, std::size_t n) {
 }
 #endif  // BRICKFMT_SHUFFLE_SSE2
 
-}  // namespace
-
-void shuffle_bytes(std::span<const std::byte> in, std::span<std::byte> out, std::size_t elem_size) {
+// Both directions: the same edge cases and tail, a kernel for 2-, 4- and 8-byte elements.
+template <bool kShuffle>
+void transpose_bytes(std::span<const std::byte> in, std::span<std::byte> out, std::size_t elem_size) {
   assert(in.size() == out.size());
   const auto* src = reinterpret_cast<const u8*>(in.data());
   auto* dst = reinterpret_cast<u8*>(out.data());
@@ -157,33 +157,27 @@ void shuffle_bytes(std::span<const std::byte> in, std::span<std::byte> out, std:
   const std::size_t n = in.size() / elem_size;
   std::size_t done = 0;
 #ifdef BRICKFMT_SHUFFLE_SSE2
-  if (elem_size == 2) done = shuffle2_sse2(src, dst, n);
-  if (elem_size == 4) done = shuffle4_sse2(src, dst, n);
-  if (elem_size == 8) done = shuffle8_sse2(src, dst, n);
+  if (elem_size == 2) done = kShuffle ? shuffle2_sse2(src, dst, n) : unshuffle2_sse2(src, dst, n);
+  if (elem_size == 4) done = kShuffle ? shuffle4_sse2(src, dst, n) : unshuffle4_sse2(src, dst, n);
+  if (elem_size == 8) done = kShuffle ? shuffle8_sse2(src, dst, n) : unshuffle8_sse2(src, dst, n);
 #endif
-  shuffle_scalar(src, dst, n, elem_size, done);
+  if (kShuffle) {
+    shuffle_scalar(src, dst, n, elem_size, done);
+  } else {
+    unshuffle_scalar(src, dst, n, elem_size, done);
+  }
   const std::size_t body = n * elem_size;
   if (body != in.size()) std::memcpy(dst + body, src + body, in.size() - body);
 }
 
+}  // namespace
+
+void shuffle_bytes(std::span<const std::byte> in, std::span<std::byte> out, std::size_t elem_size) {
+  transpose_bytes<true>(in, out, elem_size);
+}
+
 void unshuffle_bytes(std::span<const std::byte> in, std::span<std::byte> out, std::size_t elem_size) {
-  assert(in.size() == out.size());
-  const auto* src = reinterpret_cast<const u8*>(in.data());
-  auto* dst = reinterpret_cast<u8*>(out.data());
-  if (elem_size <= 1 || in.size() < elem_size) {
-    if (!in.empty()) std::memcpy(dst, src, in.size());
-    return;
-  }
-  const std::size_t n = in.size() / elem_size;
-  std::size_t done = 0;
-#ifdef BRICKFMT_SHUFFLE_SSE2
-  if (elem_size == 2) done = unshuffle2_sse2(src, dst, n);
-  if (elem_size == 4) done = unshuffle4_sse2(src, dst, n);
-  if (elem_size == 8) done = unshuffle8_sse2(src, dst, n);
-#endif
-  unshuffle_scalar(src, dst, n, elem_size, done);
-  const std::size_t body = n * elem_size;
-  if (body != in.size()) std::memcpy(dst + body, src + body, in.size() - body);
+  transpose_bytes<false>(in, out, elem_size);
 }
 
 }  // namespace brickfmt::detail

@@ -29,7 +29,6 @@ class ByteWriter {
     const auto* p = reinterpret_cast<const std::byte*>(s.data());
     bytes_.insert(bytes_.end(), p, p + s.size());
   }
-  void put_zeros(std::size_t n) { bytes_.insert(bytes_.end(), n, std::byte{0}); }
   std::size_t size() const { return bytes_.size(); }
   std::vector<std::byte>& bytes() { return bytes_; }
 

@@ -14,8 +14,6 @@ namespace {
 
 constexpr char kSuperMagic[8] = {'B', 'R', 'I', 'C', 'K', 'F', 'M', 'T'};
 constexpr char kIndexMagic[4] = {'B', 'I', 'D', 'X'};
-constexpr std::size_t kMaxKeyBytes = 64 * 1024;
-constexpr std::size_t kMaxValueBytes = 16 * 1024 * 1024;
 
 std::string at(std::size_t pos) { return " (index byte " + std::to_string(pos) + ")"; }
 
@@ -517,7 +515,7 @@ Status decode_histograms_and_metadata(ByteReader& r, IndexContents& out) {
   for (std::uint32_t i = 0; i < entries; ++i) {
     std::string key, value;
     const std::size_t pos = r.pos();
-    if (!r.get_string(&key, kMaxKeyBytes) || !r.get_string(&value, kMaxValueBytes)) {
+    if (!r.get_string(&key, kMaxMetadataKeyBytes) || !r.get_string(&value, kMaxMetadataValueBytes)) {
       return corrupt("metadata entry " + std::to_string(i) + " is truncated or too long" + at(pos));
     }
     out.desc.volume.metadata.emplace_back(std::move(key), std::move(value));

@@ -17,6 +17,9 @@ inline constexpr std::size_t kSuperblockBytes = 64;
 inline constexpr std::uint64_t kPayloadAlignment = 4096;
 inline constexpr std::size_t kIndexHeaderBytes = 128;
 inline constexpr std::size_t kLevelEntryBytes = 128;
+// Metadata limits (spec: Metadata): readers reject longer keys and values, the builder refuses them.
+inline constexpr std::size_t kMaxMetadataKeyBytes = 64 * 1024;
+inline constexpr std::size_t kMaxMetadataValueBytes = 16 * 1024 * 1024;
 
 struct Superblock {
   std::uint16_t version_major = kFormatVersionMajor;

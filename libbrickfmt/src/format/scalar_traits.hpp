@@ -11,47 +11,13 @@
 
 namespace brickfmt::detail {
 
+// The unsigned integer of T's size: the bits of a T as one number.
 template <class T>
-struct UnsignedOfSize;
-template <>
-struct UnsignedOfSize<std::uint8_t> {
-  using type = std::uint8_t;
-};
-template <>
-struct UnsignedOfSize<std::int8_t> {
-  using type = std::uint8_t;
-};
-template <>
-struct UnsignedOfSize<std::uint16_t> {
-  using type = std::uint16_t;
-};
-template <>
-struct UnsignedOfSize<std::int16_t> {
-  using type = std::uint16_t;
-};
-template <>
-struct UnsignedOfSize<std::uint32_t> {
-  using type = std::uint32_t;
-};
-template <>
-struct UnsignedOfSize<std::int32_t> {
-  using type = std::uint32_t;
-};
-template <>
-struct UnsignedOfSize<std::uint64_t> {
-  using type = std::uint64_t;
-};
-template <>
-struct UnsignedOfSize<std::int64_t> {
-  using type = std::uint64_t;
-};
-template <>
-struct UnsignedOfSize<float> {
-  using type = std::uint32_t;
-};
-template <>
-struct UnsignedOfSize<double> {
-  using type = std::uint64_t;
+struct UnsignedOfSize {
+  static_assert(std::is_arithmetic_v<T> && (sizeof(T) == 1 || sizeof(T) == 2 || sizeof(T) == 4 || sizeof(T) == 8));
+  using type = std::conditional_t<sizeof(T) == 1, std::uint8_t,
+                                  std::conditional_t<sizeof(T) == 2, std::uint16_t,
+                                                     std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>>>;
 };
 
 // A key whose unsigned order is the value order: -inf < ... < -0 < +0 < ... < +inf < NaN
