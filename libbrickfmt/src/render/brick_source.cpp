@@ -40,6 +40,22 @@ Status check_component(const FileDescription& d, std::uint32_t component) {
   return Status::ok();
 }
 
+// Component `component` of a brick that `read` decodes (`bytes` bytes, with ghosts) as
+// float into `out`, through a per-thread buffer.
+template <class Read>
+Status read_component_as_float(const FileDescription& d, std::uint32_t component, std::size_t bytes,
+                               std::span<float> out, Read read) {
+  BRICKFMT_RETURN_IF_ERROR(check_component(d, component));
+  const VolumeDesc& v = d.volume;
+  if (out.size() * v.voxel_bytes() != bytes)
+    return invalid_argument("read_brick: output size does not match the brick");
+  thread_local std::vector<std::byte> buf;
+  buf.resize(bytes);
+  BRICKFMT_RETURN_IF_ERROR(read(std::span<std::byte>(buf)));
+  to_float(v.type, v.components, component, buf.data(), out.size(), out.data());
+  return Status::ok();
+}
+
 class StoredSource final : public BrickSource {
  public:
   explicit StoredSource(const Reader& r) : r_(r) {}
@@ -53,15 +69,9 @@ class StoredSource final : public BrickSource {
     return float_range(r_.description().volume.type, rec.min.at(component), rec.max.at(component));
   }
   Status read_brick(std::size_t k, const Vec3u& pos, std::uint32_t component, std::span<float> out) const override {
-    BRICKFMT_RETURN_IF_ERROR(check_component(description(), component));
     const std::size_t bytes = r_.brick_bytes(k, pos, true);
-    const VolumeDesc& v = description().volume;
-    if (out.size() * v.voxel_bytes() != bytes)
-      return invalid_argument("read_brick: output size does not match the brick");
-    thread_local std::vector<std::byte> buf;
-    buf.resize(bytes);
-    BRICKFMT_RETURN_IF_ERROR(r_.read_brick(k, pos, buf, true));
-    to_float(v.type, v.components, component, buf.data(), out.size(), out.data());
+    BRICKFMT_RETURN_IF_ERROR(read_component_as_float(
+        description(), component, bytes, out, [&](std::span<std::byte> b) { return r_.read_brick(k, pos, b, true); }));
     bricks_.fetch_add(1, std::memory_order_relaxed);
     read_.fetch_add(r_.brick(k, pos).stored_bytes, std::memory_order_relaxed);
     decoded_.fetch_add(bytes, std::memory_order_relaxed);
@@ -90,15 +100,10 @@ class RebrickedSource final : public BrickSource {
     return float_range(description().volume.type, rec.min.at(component), rec.max.at(component));
   }
   Status read_brick(std::size_t k, const Vec3u& pos, std::uint32_t component, std::span<float> out) const override {
-    BRICKFMT_RETURN_IF_ERROR(check_component(description(), component));
     const std::size_t bytes = view_.brick_bytes(k, pos, true);
-    const VolumeDesc& v = description().volume;
-    if (out.size() * v.voxel_bytes() != bytes)
-      return invalid_argument("read_brick: output size does not match the brick");
-    thread_local std::vector<std::byte> buf;
-    buf.resize(bytes);
-    BRICKFMT_RETURN_IF_ERROR(view_.read_brick(k, pos, buf, true));
-    to_float(v.type, v.components, component, buf.data(), out.size(), out.data());
+    BRICKFMT_RETURN_IF_ERROR(read_component_as_float(description(), component, bytes, out, [&](std::span<std::byte> b) {
+      return view_.read_brick(k, pos, b, true);
+    }));
     bricks_.fetch_add(1, std::memory_order_relaxed);
     return Status::ok();
   }
