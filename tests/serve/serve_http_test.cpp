@@ -65,7 +65,7 @@ class ServeTest : public ::testing::Test {
     BuildOptions o;
     o.brick_inner = {16, 16, 8};
     o.ghost = 1;
-    o.codec = {CodecId::kZstd, 3};
+    o.chain.codec = {CodecId::kZstd, 3};
     ASSERT_TRUE(build_file(src, o, (root_ / "ramp.brick").string()).is_ok());
     // Touched only by the decode-once test, so its cache starts cold.
     ASSERT_TRUE(build_file(src, o, (root_ / "fresh.brick").string()).is_ok());

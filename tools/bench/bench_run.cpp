@@ -232,7 +232,7 @@ Status BenchRun::measure_served(const Setting& base) {
   std::optional<std::size_t> source;
   for (std::size_t i = 0; i < rows_.size(); ++i)
     if (rows_[i].kind == RowKind::kGrid && rows_[i].brick == largest && rows_[i].ghost == base.options.ghost &&
-        rows_[i].codec == brickfmt::to_string(base.options.codec) &&
+        rows_[i].codec == brickfmt::to_string(base.options.chain.codec) &&
         rows_[i].layout == brickfmt::layout_name(base.options.layout))
       source = i;
   if (!source) return Status::ok();

@@ -68,9 +68,9 @@ brickfmt::Result<SweepLists> parse_sweep(const std::string& bricks, const std::s
 }
 
 std::string setting_name(const brickfmt::BuildOptions& o) {
-  std::string n =
-      "b" + std::to_string(o.brick_inner[0]) + " g" + std::to_string(o.ghost) + " " + brickfmt::to_string(o.codec);
-  if (o.quantize_bits) n += " q" + std::to_string(o.quantize_bits);
+  std::string n = "b" + std::to_string(o.brick_inner[0]) + " g" + std::to_string(o.ghost) + " " +
+                  brickfmt::to_string(o.chain.codec);
+  if (o.chain.quantize_bits()) n += " q" + std::to_string(o.chain.quantize_bits());
   return n + " " + brickfmt::layout_name(o.layout);
 }
 
@@ -80,7 +80,7 @@ Setting make_setting(const brickfmt::BuildOptions& common, std::uint32_t brick, 
   s.options = common;
   s.options.brick_inner = {brick, brick, brick};
   s.options.ghost = ghost;
-  s.options.codec = codec;
+  s.options.chain.codec = codec;
   s.options.layout = layout;
   s.name = setting_name(s.options);
   return s;
@@ -111,11 +111,11 @@ std::vector<Setting> sweep_settings(const SweepLists& l, const brickfmt::BuildOp
           for (auto b : l.bricks) add(b, c, g, lay);
     return out;
   }
-  for (auto b : l.bricks) add(b, o.codec, o.ghost, o.layout);
+  for (auto b : l.bricks) add(b, o.chain.codec, o.ghost, o.layout);
   for (const auto& c : l.codecs)
-    if (!same_codec(c, o.codec)) add(b0, c, o.ghost, o.layout);
-  for (auto g : l.ghosts) add(b0, o.codec, g, o.layout);
-  for (auto lay : l.layouts) add(b0, o.codec, o.ghost, lay);
+    if (!same_codec(c, o.chain.codec)) add(b0, c, o.ghost, o.layout);
+  for (auto g : l.ghosts) add(b0, o.chain.codec, g, o.layout);
+  for (auto lay : l.layouts) add(b0, o.chain.codec, o.ghost, lay);
   return out;
 }
 
@@ -124,8 +124,8 @@ namespace {
 // The lossy variants of a setting: zfp at an absolute accuracy, or quantisation then its lossless codec.
 Setting with_zfp(Setting s, double accuracy, const std::string& relative) {
   s.lossy = true;
-  s.options.codec = brickfmt::CodecSpec{brickfmt::CodecId::kZfp, 0, accuracy};
-  s.options.quantize_bits = 0;
+  s.options.chain = brickfmt::make_codec_chain(brickfmt::CodecSpec{brickfmt::CodecId::kZfp, 0, accuracy},
+                                               s.options.chain.shuffle());
   char acc[32];
   std::snprintf(acc, sizeof acc, "%.3g", accuracy);
   s.name = "b" + std::to_string(s.options.brick_inner[0]) + " g" + std::to_string(s.options.ghost) +
@@ -135,7 +135,7 @@ Setting with_zfp(Setting s, double accuracy, const std::string& relative) {
 
 Setting with_quantization(Setting s, std::uint32_t bits) {
   s.lossy = true;
-  s.options.quantize_bits = bits;
+  s.options.chain = brickfmt::make_codec_chain(s.options.chain.codec, s.options.chain.shuffle(), bits);
   s.name = setting_name(s.options);
   return s;
 }

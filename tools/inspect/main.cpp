@@ -88,7 +88,7 @@ void print_check_levels(const InspectRequest& q, const char* filter, const Check
 
 int run_check_levels(const InspectRequest& q, const brickfmt::Reader& r) {
   const CheckLevelsResult res = check_levels(r);
-  const char* filter = brickfmt::filter_name(r.description().filter);
+  const char* filter = brickfmt::downsample_filter_name(r.description().downsample);
   if (q.common.json) {
     print_json({{"file", q.path},
                 {"ok", res.problems.empty()},

@@ -44,7 +44,7 @@ brickfmt::Status resolve_encoding(const RebrickArgs& a, RebrickRequest* r) {
   r->shuffle = *shuffle;
   r->shuffle_text = a.shuffle;
   if (!a.filter.empty()) {
-    r->filter = brickfmt::parse_filter(a.filter);
+    r->filter = brickfmt::parse_downsample_filter(a.filter);
     if (!r->filter) return invalid_argument("--filter must be mean, median, min, max, mode or nearest");
   }
   return brickfmt::Status::ok();
@@ -55,11 +55,11 @@ brickfmt::Status resolve_encoding(const RebrickArgs& a, RebrickRequest* r) {
 // decoded values lossily again would add a second error that the new file could not
 // record against the original.
 void apply_encoding(const RebrickRequest& r, const brickfmt::FileDescription& d, brickfmt::BuildOptions* opt) {
-  opt->codec = d.codec;
-  if (d.lossy && brickfmt::codec_is_lossy(d.codec.id)) opt->codec = brickfmt::CodecSpec{brickfmt::CodecId::kLz4, 0};
-  if (r.codec) opt->codec = *r.codec;
-  opt->shuffle = r.shuffle;
-  opt->filter = r.filter.value_or(d.filter);
+  brickfmt::CodecSpec codec = d.codec;
+  if (d.lossy && brickfmt::codec_is_lossy(d.codec.id)) codec = brickfmt::CodecSpec{brickfmt::CodecId::kLz4, 0};
+  if (r.codec) codec = *r.codec;
+  opt->chain = brickfmt::make_codec_chain(codec, r.shuffle);
+  opt->downsample = r.filter.value_or(d.downsample);
 }
 
 std::vector<brickfmt::SubBrickShape> sub_brick_shapes(const RebrickRequest& r, const brickfmt::Reader& input,
@@ -77,8 +77,8 @@ std::vector<brickfmt::SubBrickShape> sub_brick_shapes(const RebrickRequest& r, c
 std::string settings_text(const RebrickRequest& r, const brickfmt::BuildOptions& opt) {
   return "brick=" + std::to_string(opt.brick_inner[0]) + "," + std::to_string(opt.brick_inner[1]) + "," +
          std::to_string(opt.brick_inner[2]) + " ghost=" + std::to_string(opt.ghost) +
-         " codec=" + brickfmt::to_string(opt.codec) + " shuffle=" + r.shuffle_text +
-         " layout=" + brickfmt::layout_name(opt.layout) + " filter=" + brickfmt::filter_name(opt.filter);
+         " codec=" + brickfmt::to_string(opt.chain.codec) + " shuffle=" + r.shuffle_text +
+         " layout=" + brickfmt::layout_name(opt.layout) + " filter=" + brickfmt::downsample_filter_name(opt.downsample);
 }
 
 }  // namespace

@@ -112,7 +112,7 @@ nlohmann::json PrecomputedView::info(const std::vector<ShardingSpec>& sharding) 
     scales.push_back(std::move(s));
   }
   const bool labels =
-      d.filter == DownsampleFilter::kMode && d.volume.components == 1 && !voxel_type_is_float(served_type_);
+      d.downsample == DownsampleFilter::kMode && d.volume.components == 1 && !voxel_type_is_float(served_type_);
   const Vec3d& o = d.volume.origin;
   const Vec3d& sp = d.volume.spacing;
   nlohmann::json j = {

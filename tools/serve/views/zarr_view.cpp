@@ -56,9 +56,9 @@ nlohmann::json ZarrView::zattrs() const {
                        {"name", name_},
                        {"axes", std::move(axes)},
                        {"datasets", std::move(datasets)},
-                       {"type", filter_name(d.filter)},
+                       {"type", downsample_filter_name(d.downsample)},
                        {"metadata",
-                        {{"method", std::string("brickfmt ") + filter_name(d.filter) + " downsampling"},
+                        {{"method", std::string("brickfmt ") + downsample_filter_name(d.downsample) + " downsampling"},
                          {"description",
                           "levels of a .brick file: each axis halved only while that keeps voxels "
                           "closer to isotropic; exact per-level spacing and voxel-centre origin"}}}};
