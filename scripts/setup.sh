@@ -5,6 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config git clang-format
+  clang libclang-rt-14-dev                                # libFuzzer + sanitizer runtimes: scripts/fuzz.sh (build-fuzz)
   liblz4-dev libzstd-dev libbz2-dev zlib1g-dev libxxhash-dev libzfp-dev
   libtbb-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -1,6 +1,18 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The ThreadSanitizer build (scripts/test.sh: build-tsan) runs the tests of the
+# concurrent parts only: the cache, the rebricker, the pool, the builder, and the stress test.
+if(BRICKFMT_TSAN)
+  add_executable(brickfmt_tsan_tests unit/concurrency_stress_test.cpp unit/rebrick_test.cpp unit/ray_guidance_test.cpp
+                                     unit/build_roundtrip_test.cpp tsan/tsan_suppressions.cpp)
+  target_link_libraries(brickfmt_tsan_tests PRIVATE brickfmt GTest::gtest GTest::gtest_main Threads::Threads)
+  target_include_directories(brickfmt_tsan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_options(brickfmt_tsan_tests PRIVATE ${BRICKFMT_WARNINGS})
+  gtest_discover_tests(brickfmt_tsan_tests DISCOVERY_TIMEOUT 120)
+  return()
+endif()
+
 file(GLOB BRICKFMT_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(brickfmt_tests ${BRICKFMT_UNIT_TESTS})
 # The spec reader (unit/spec_reader_test.cpp) decodes payloads itself, straight from the codec libraries (zfp included).
@@ -16,6 +28,9 @@ target_link_libraries(brickfmt_tests PRIVATE brick_render brick_bench_core)
 target_sources(brickfmt_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/converter/metadata_privacy.cpp)
 target_include_directories(brickfmt_tests PRIVATE ${XXHASH_INCLUDE_DIRS} ${ZFP_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${PROJECT_SOURCE_DIR}/tools/converter ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(brickfmt_tests PRIVATE ${BRICKFMT_WARNINGS})
+# The golden files (tests/golden) and the spec they are checked against.
+target_compile_definitions(brickfmt_tests PRIVATE BRICKFMT_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
+                                                  BRICKFMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(brickfmt_tests DISCOVERY_TIMEOUT 60)
 
 # The installed package works for a separate project (find_package + link).
@@ -23,6 +38,25 @@ gtest_discover_tests(brickfmt_tests DISCOVERY_TIMEOUT 60)
 if(NOT BRICKFMT_SANITIZE)
   add_test(NAME install_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.sh ${CMAKE_BINARY_DIR})
 endif()
+# Allocation failures inside the library come back as kOutOfMemory (a test binary of
+# its own: it replaces the global operator new to make allocations fail on demand).
+add_executable(brickfmt_oom_tests oom/allocation_failure_test.cpp)
+target_link_libraries(brickfmt_oom_tests PRIVATE brickfmt GTest::gtest GTest::gtest_main)
+target_include_directories(brickfmt_oom_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_options(brickfmt_oom_tests PRIVATE ${BRICKFMT_WARNINGS})
+gtest_discover_tests(brickfmt_oom_tests DISCOVERY_TIMEOUT 60)
+
+# Faults: full disks, EIO, short reads, a truncated input, SIGINT/SIGKILL (tools as a user
+# runs them, with an LD_PRELOAD fault injector; not in sanitizer builds, whose runtime
+# must come first in the preload list).
+if(NOT BRICKFMT_SANITIZE)
+  add_library(brickfmt_fault_inject MODULE faults/fault_inject.c)
+  target_link_libraries(brickfmt_fault_inject PRIVATE ${CMAKE_DL_LIBS} Threads::Threads)
+  add_test(NAME fault_injection COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults/fault_test.sh
+           $<TARGET_FILE:brick-convert> $<TARGET_FILE:brick-inspect> $<TARGET_FILE:brickfmt_fault_inject>)
+  set_tests_properties(fault_injection PROPERTIES TIMEOUT 600)
+endif()
+
 # The tools as a user runs them: conversions, errors, exit codes, no partial files.
 add_test(NAME cli_tools COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
          $<TARGET_FILE:brick-convert> $<TARGET_FILE:brick-inspect> $<TARGET_FILE:brick-rebrick>

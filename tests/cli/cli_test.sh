@@ -174,6 +174,13 @@ expect_output "withheld note" "withheld_metadata"
 check "convert with --keep-phi" 0 "$convert" "$work/phi.nrrd" -q --keep-phi -o "$work/phi2.brick"
 check "inspect kept PHI" 0 "$inspect" "$work/phi2.brick" --json
 expect_output "kept with --keep-phi" "John Doe"
+# The file records the count only (spec §12); the sentence is the tool's, on stderr.
+check "withheld count" 0 python3 -c "import json,subprocess,sys; m=json.loads(subprocess.check_output([sys.argv[1], sys.argv[2], '--json']))['metadata']; assert m['withheld_metadata'].isdigit() and int(m['withheld_metadata']) >= 2, m; print('ok')" "$inspect" "$work/phi.brick"
+check "withheld sentence on stderr" 0 "$convert" "$work/phi.nrrd" -o "$work/phi3.brick"
+expect_output "withheld sentence" "withheld [0-9]* source field(s) that may identify a patient (convert with --keep-phi"
+check "no count with --keep-phi" 0 python3 -c "import json,subprocess,sys; m=json.loads(subprocess.check_output([sys.argv[1], sys.argv[2], '--json']))['metadata']; assert 'withheld_metadata' not in m, m; print('ok')" "$inspect" "$work/phi2.brick"
+# A synthetic source's source_file is its generator specification: kept; nothing withheld.
+check "synthetic keeps source_file" 0 python3 -c "import json,subprocess,sys; m=json.loads(subprocess.check_output([sys.argv[1], sys.argv[2], '--json']))['metadata']; assert m['source_file'] == 'synth:ramp:37x29x23:u16' and m['withheld_metadata'] == '0', m; print('ok')" "$inspect" "$work/ramp.brick"
 
 # Real MRI written by other software (Debian's mricron-data), when installed:
 # converted, verified, and every coarse level recomputed from level 0.

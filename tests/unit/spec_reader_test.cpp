@@ -229,6 +229,8 @@ ParseError parse_file(const Bytes& file, File* f) {
   if (c.pos() != 128) return corrupt("header is not 128 bytes");
   if (h.type > 9 || h.comps < 1 || h.comps > 4 || h.layout > 3 || h.downsample > 5 || h.codec > 5)
     return corrupt("H2: ids");
+  if ((h.codec == 0 || h.codec == 5) && h.codec_level != 0) return corrupt("H2: codec level of none/zfp");
+  if (h.codec == 5 && (sb.minor < 2 || !type_is_float(h.type))) return corrupt("H2: zfp in this file");
   if (h.reserved8 != 0 || h.reserved64 != 0) return corrupt("H3: reserved header bytes");
   if (h.record_bytes != 32 + 16u * h.comps) return corrupt("H4: record_bytes");
   u128 voxels = 1;
@@ -294,6 +296,7 @@ ParseError parse_file(const Bytes& file, File* f) {
       for (u32 j = 0; j < h.comps; ++j) c.get(&r.max[j]);
       if (r.codec > 5) return corrupt("R2: codec");
       if (r.reserved != 0 || (r.filters & ~7u) != 0 || (r.flags & ~1u) != 0) return corrupt("R2: reserved bits");
+      if ((r.codec == 0 || r.codec == 5) && r.level != 0) return corrupt("R2: codec level of none/zfp");
       const bool lossy_record = r.codec == 5 || (r.filters & 6u) != 0;
       if (lossy_record) {  // R5 (1.2): float types only; zfp without filters; one quantisation width
         if (sb.minor < 2 || !type_is_float(h.type)) return corrupt("R5: lossy record in this file");
@@ -320,6 +323,16 @@ ParseError parse_file(const Bytes& file, File* f) {
       }
       f->records.push_back(r);
     }
+  }
+
+  // R6: no two stored ranges overlap.
+  {
+    std::vector<std::pair<u64, u64>> spans;
+    for (const Record& r : f->records)
+      if (!(r.flags & 1u)) spans.emplace_back(r.offset, r.stored);
+    std::sort(spans.begin(), spans.end());
+    for (std::size_t i = 1; i < spans.size(); ++i)
+      if (spans[i - 1].first + spans[i - 1].second > spans[i].first) return corrupt("R6: overlapping payloads");
   }
 
   // §4.4 histograms
@@ -358,7 +371,7 @@ ParseError parse_file(const Bytes& file, File* f) {
       if (reserved != 0) return corrupt("X1: reserved");
       std::string payload;
       c.get_bytes(length, &payload);
-      if (tag == 2) {  // §4.6 tag 2: lossy coding
+      if (tag == 2 && sb.minor >= 2) {  // §4.6 tag 2: lossy coding (an unknown tag before 1.2)
         if (f->has_lossy) return corrupt("X3: two lossy sections");
         if (payload.size() != 32 + 8 * f->levels.size()) return corrupt("X3: lossy section length");
         File::Lossy& l = f->lossy;
@@ -376,6 +389,7 @@ ParseError parse_file(const Bytes& file, File* f) {
         bool ok = std::isfinite(l.nominal) && l.nominal >= 0 && std::isfinite(l.max_error) && l.max_error >= 0;
         if (l.method == 1) ok = ok && l.nominal > 0;
         for (double e : l.level_error) ok = ok && std::isfinite(e) && e >= 0 && e <= l.max_error;
+        if (l.method == 1) ok = ok && l.max_error <= l.nominal;
         if (!ok) return corrupt("X3: bounds");
         f->has_lossy = true;
         continue;

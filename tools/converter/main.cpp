@@ -236,10 +236,13 @@ int main(int argc, char** argv) {
                                  " codec=" + brickfmt::to_string(opt.codec) + " shuffle=" + a.shuffle +
                                  " layout=" + a.layout + " filter=" + a.filter +
                                  (opt.quantize_bits ? " quantize=" + std::to_string(opt.quantize_bits) : "")}};
-  if (!a.keep_phi && filtered.withheld() > 0) {
-    opt.extra_metadata.emplace_back(
-        "withheld_metadata", std::to_string(filtered.withheld()) +
-                                 " source field(s) that may identify a patient (convert with --keep-phi to keep them)");
+  // The file records only the count (spec §12); the explanation is for the person at the terminal.
+  if (!a.keep_phi) opt.extra_metadata.emplace_back("withheld_metadata", std::to_string(filtered.withheld()));
+  if (!a.keep_phi && filtered.withheld() > 0 && !a.quiet && !a.json) {
+    std::fprintf(stderr,
+                 "brick-convert: withheld %zu source field(s) that may identify a patient (convert with --keep-phi to "
+                 "keep them)\n",
+                 filtered.withheld());
   }
 
   install_interrupt_handler();
@@ -286,6 +289,7 @@ int main(int argc, char** argv) {
     j["staged_in_memory_bytes"] = r.staged_in_memory;
     j["spilled_bytes"] = r.spilled_bytes;
     j["warnings"] = warnings;
+    j["withheld_metadata"] = a.keep_phi ? nlohmann::json(nullptr) : nlohmann::json(filtered.withheld());
     std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   } else if (!a.quiet) {
     std::fprintf(stderr,

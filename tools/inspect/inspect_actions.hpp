@@ -17,6 +17,7 @@ nlohmann::json scalar_json(brickfmt::VoxelType t, const brickfmt::ScalarBits& s)
 struct VerifyResult {
   std::uint64_t bricks = 0, checked_bytes = 0;
   std::vector<std::string> problems;  // one line each: level, brick, what
+  bool unreadable = false;            // some brick could not be read (kIo): the file is not known to be damaged
 };
 VerifyResult verify_file(const brickfmt::Reader& r, unsigned threads, bool quiet);
 

@@ -38,6 +38,7 @@ VerifyResult verify_file(const Reader& r, unsigned threads, bool quiet) {
       if (!s) {
         std::lock_guard<std::mutex> lock(mutex);
         result.problems.push_back(s.message());
+        result.unreadable = result.unreadable || s.code() == ErrorCode::kIo;
       }
     }
   };

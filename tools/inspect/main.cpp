@@ -123,10 +123,12 @@ int main(int argc, char** argv) {
     } else {
       for (const auto& p : res.problems) std::fprintf(stderr, "brick-inspect: %s\n", p.c_str());
       std::printf("%s: %s: index ok, %llu bricks, %llu stored bytes checked, %zu problem(s)\n", path.c_str(),
-                  res.problems.empty() ? "OK" : "DAMAGED", (unsigned long long)res.bricks,
-                  (unsigned long long)res.checked_bytes, res.problems.size());
+                  res.problems.empty() ? "OK"
+                  : res.unreadable     ? "UNREADABLE"
+                                       : "DAMAGED",
+                  (unsigned long long)res.bricks, (unsigned long long)res.checked_bytes, res.problems.size());
     }
-    return res.problems.empty() ? kExitOk : kExitCorrupt;
+    return res.problems.empty() ? kExitOk : res.unreadable ? kExitIo : kExitCorrupt;
   }
   if (check) {
     const auto res = brickinspect::check_levels(r);

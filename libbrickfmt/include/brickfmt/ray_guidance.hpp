@@ -70,7 +70,10 @@ class LevelSelector {
   explicit LevelSelector(std::span<const LevelGeometry> levels);
   std::size_t select(double footprint) const;
   // The smallest footprint at which level k is acceptable (0 for level 0).
-  double threshold(std::size_t k) const { return thresholds_.at(k); }
+  double threshold(std::size_t k) const {
+    if (k >= thresholds_.size()) detail::fail_precondition("LevelSelector::threshold: level index outside the file");
+    return thresholds_[k];
+  }
   std::size_t level_count() const { return thresholds_.size(); }
 
  private:

@@ -41,7 +41,10 @@ class RebrickedView {
   std::uint32_t ghost() const { return ghost_; }
   std::size_t level_count() const;
   // The level with the small brick grid.
-  const LevelGeometry& level(std::size_t k) const { return levels_.at(k); }
+  const LevelGeometry& level(std::size_t k) const {
+    if (k >= levels_.size()) detail::fail_precondition("RebrickedView::level: level index outside the file");
+    return levels_[k];
+  }
   Vec3u brick_dims(std::size_t k, const Vec3u& pos, bool with_ghosts) const;
   std::size_t brick_bytes(std::size_t k, const Vec3u& pos, bool with_ghosts) const;
 

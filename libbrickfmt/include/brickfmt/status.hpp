@@ -3,6 +3,12 @@
 //
 //   brickfmt::Result<brickfmt::Reader> r = brickfmt::Reader::open("ct.brick");
 //   if (!r) { std::cerr << r.status().message() << "\n"; return exit_code(r.status()); }
+//
+// No library function that returns Status or Result lets an exception out:
+// std::bad_alloc becomes kOutOfMemory, anything else kInternal. Misusing the API
+// (value() of an error, a level or brick index outside the file) is a bug in the
+// caller, not an error of the data: it stops the program with a message naming
+// the call, instead of undefined behaviour or an exception.
 #pragma once
 
 #include <cstdint>
@@ -25,6 +31,12 @@ enum class ErrorCode : std::uint8_t {
 };
 
 const char* error_code_name(ErrorCode code);
+
+class Status;
+namespace detail {
+// Prints "brickfmt: <what>" and aborts: a caller broke a documented precondition.
+[[noreturn]] void fail_precondition(const std::string& what);
+}  // namespace detail
 
 class [[nodiscard]] Status {
  public:
@@ -56,24 +68,38 @@ inline Status out_of_memory(std::string m) { return {ErrorCode::kOutOfMemory, st
 inline Status cancelled(std::string m) { return {ErrorCode::kCancelled, std::move(m)}; }
 inline Status internal_error(std::string m) { return {ErrorCode::kInternal, std::move(m)}; }
 
+// A value or the error that prevented it; never both, never neither. A Result
+// made from an OK Status (which has no value to give) holds kInternal instead.
+// value(), * and -> on an error stop the program (detail::fail_precondition):
+// test is_ok() first.
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : value_(std::move(value)) {}          // NOLINT: implicit by design
-  Result(Status status) : status_(std::move(status)) {}  // NOLINT: implicit by design
+  Result(T value) : value_(std::move(value)) {}         // NOLINT: implicit by design
+  Result(Status status) : status_(std::move(status)) {  // NOLINT: implicit by design
+    if (status_.is_ok()) status_ = Status(ErrorCode::kInternal, "a Result was made from an OK status without a value");
+  }
 
   bool is_ok() const { return value_.has_value(); }
   explicit operator bool() const { return is_ok(); }
   const Status& status() const { return status_; }
-  T& value() & { return *value_; }
-  const T& value() const& { return *value_; }
-  T&& value() && { return std::move(*value_); }
-  T* operator->() { return &*value_; }
-  const T* operator->() const { return &*value_; }
-  T& operator*() & { return *value_; }
-  const T& operator*() const& { return *value_; }
+  T& value() & { return checked(); }
+  const T& value() const& { return checked(); }
+  T&& value() && { return std::move(checked()); }
+  T* operator->() { return &checked(); }
+  const T* operator->() const { return &checked(); }
+  T& operator*() & { return checked(); }
+  const T& operator*() const& { return checked(); }
 
  private:
+  T& checked() {
+    if (!value_) detail::fail_precondition("value() of a Result that holds an error: " + status_.message());
+    return *value_;
+  }
+  const T& checked() const {
+    if (!value_) detail::fail_precondition("value() of a Result that holds an error: " + status_.message());
+    return *value_;
+  }
   std::optional<T> value_;
   Status status_;
 };

@@ -11,6 +11,7 @@
 #include "build/build_plan.hpp"
 #include "build/cascade.hpp"
 #include "build/file_assembler.hpp"
+#include "core/api_errors.hpp"
 #include "io/output_file.hpp"
 
 namespace brickfmt {
@@ -43,7 +44,7 @@ LossyInfo summarize_losses(const detail::BuildPlan& plan, const std::vector<deta
 }
 }  // namespace
 
-Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, const std::string& output_path) {
+Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, const std::string& output_path) try {
   using namespace detail;
   const auto t0 = std::chrono::steady_clock::now();
   BRICKFMT_ASSIGN_OR_RETURN(BuildPlan plan, resolve_build_plan(source.describe(), options));
@@ -81,7 +82,7 @@ Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, 
     if (!options.progress(p)) return cancelled("cancelled while writing the file");
   }
   BRICKFMT_ASSIGN_OR_RETURN(std::uint64_t file_bytes, assemble_file(out, index, stager));
-  BRICKFMT_RETURN_IF_ERROR(out.commit(options.fsync));
+  BRICKFMT_RETURN_IF_ERROR(commit_file(out, index, options.fsync));
 
   BuildReport report;
   report.description = index.desc;
@@ -97,6 +98,8 @@ Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, 
   report.spilled_bytes = stager.spilled_bytes();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;
+} catch (...) {
+  return detail::status_from_exception("build_file");
 }
 
 }  // namespace brickfmt

@@ -11,5 +11,10 @@ namespace brickfmt::detail {
 
 // Assigns offsets to index.records, writes the file and returns its size.
 Result<std::uint64_t> assemble_file(OutputFile& out, IndexContents& index, const BrickStager& stager);
+// flush, close and rename (OutputFile::commit); a failed write names the part of the file it was in.
+Status commit_file(OutputFile& out, const IndexContents& index, bool sync);
+// An I/O error of `out` with the part of the file it hit ("while writing the stored bytes of
+// level 0 brick (3,1,2): ..."): the superblock and index, the padding or a brick's payload.
+Status name_write_failure(const Status& s, const OutputFile& out, const IndexContents& index);
 
 }  // namespace brickfmt::detail

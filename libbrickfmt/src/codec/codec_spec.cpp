@@ -6,6 +6,7 @@
 
 #include "brickfmt/codec.hpp"
 #include "codec/codec.hpp"
+#include "core/api_errors.hpp"
 
 namespace brickfmt {
 namespace {
@@ -87,7 +88,7 @@ int default_codec_level(CodecId id) {
 
 bool codec_is_lossy(CodecId id) { return id == CodecId::kZfp; }
 
-Result<CodecSpec> parse_codec_spec(std::string_view text) {
+Result<CodecSpec> parse_codec_spec(std::string_view text) try {
   const std::size_t colon = text.find(':');
   const std::string_view name = text.substr(0, colon);
   CodecSpec spec;
@@ -126,6 +127,8 @@ Result<CodecSpec> parse_codec_spec(std::string_view text) {
   if (!level_in_range(spec.id, level)) return bad_spec(text, "level out of range");
   spec.level = level;
   return spec;
+} catch (...) {
+  return detail::status_from_exception("parse_codec_spec");
 }
 
 std::string to_string(const CodecSpec& spec) {

@@ -1,5 +1,6 @@
 #include "format/index_codec.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -90,8 +91,10 @@ Result<Superblock> decode_superblock(std::span<const std::byte> bytes, std::uint
   r.get(&sb.file_bytes);
   r.get(&stored_checksum);
   if (sb.version_major != kFormatVersionMajor) {
-    return unsupported("format version " + std::to_string(sb.version_major) + "." + std::to_string(sb.version_minor) +
-                       " is not supported (this library reads " + std::to_string(kFormatVersionMajor) + ".x)");
+    return unsupported("unsupported version " + std::to_string(sb.version_major) + "." +
+                       std::to_string(sb.version_minor) + " (this reader knows format " +
+                       std::to_string(kFormatVersionMajor) + "." + std::to_string(kFormatVersionMinor) +
+                       " and reads every 1.x file)");
   }
   if (checksum64(bytes.first(56)) != stored_checksum) {
     return corrupt("superblock checksum mismatch (bytes 0..55 do not match the checksum at byte 56)");
@@ -254,6 +257,12 @@ Status decode_header(ByteReader& r, FileDescription& d, std::uint32_t* level_cou
   if (!codec_id_from_u8(codec, &d.codec.id))
     return unknown_feature(d, "unknown codec id " + std::to_string(codec) + at(97));
   d.codec.level = level;
+  if (d.codec.id == CodecId::kZfp && (d.version_minor < 2 || !voxel_type_is_float(v.type))) {
+    return corrupt("the header names the zfp codec in a file of format 1." + std::to_string(d.version_minor) +
+                   " or of a non-float voxel type" + at(97));
+  }
+  if ((d.codec.id == CodecId::kNone || d.codec.id == CodecId::kZfp) && level != 0)
+    return corrupt(std::string("codec ") + codec_name(d.codec.id) + " with a codec level other than 0" + at(98));
   if (reserved8 != 0 || reserved64 != 0) return corrupt("reserved index header bytes are not zero");
   if (rec_bytes != record_bytes(components)) {
     return corrupt("brick record size " + std::to_string(rec_bytes) + " does not match " +
@@ -356,6 +365,8 @@ Status decode_records(ByteReader& r, IndexContents& out, const Superblock& sb, s
       return unknown_feature(d, brick_name(level, lv.brick_grid, local) + ": unknown filter or flag bits are set");
     }
     if (reserved != 0) return bad("reserved record bits are set");
+    if ((b.codec == CodecId::kNone || b.codec == CodecId::kZfp) && b.codec_level != 0)
+      return bad(std::string("codec ") + codec_name(b.codec) + " with a codec level other than 0");
     const bool quantized = (b.filters & (kFilterQuantize8 | kFilterQuantize16)) != 0;
     if (b.codec == CodecId::kZfp || quantized) {
       // Format 1.2's lossy payloads: float voxels only; zfp takes no filters; one width.
@@ -467,6 +478,11 @@ Status decode_lossy(std::span<const std::byte> payload, IndexContents& out, std:
   for (double e : l.level_max_abs_error) bad = bad || bad_bound(e) || e > l.max_abs_error;
   if (bad)
     return corrupt("lossy-coding section: a bound is negative, not finite, or above the file's maximum" + at(at_pos));
+  // zfp's writer guarantees its tolerance (spec §4.6): a larger measured error is damage.
+  if (method == 1 && !(l.max_abs_error <= l.nominal_bound)) {
+    return corrupt("lossy-coding section: the measured error " + std::to_string(l.max_abs_error) +
+                   " exceeds the zfp tolerance " + std::to_string(l.nominal_bound) + at(at_pos));
+  }
   if (l.method == LossyMethod::kZfpAccuracy) d.codec.accuracy = l.nominal_bound;
   d.lossy = std::move(l);
   return Status::ok();
@@ -488,7 +504,8 @@ Status decode_sections(ByteReader& r, IndexContents& out) {
     std::span<const std::byte> payload;
     r.get_span(&payload, static_cast<std::size_t>(length));
     if (tag == kSectionSubBrickStats) BRICKFMT_RETURN_IF_ERROR(decode_sub_brick_stats(payload, out, pos));
-    if (tag == kSectionLossy) BRICKFMT_RETURN_IF_ERROR(decode_lossy(payload, out, pos));
+    // Tag 2 is defined from 1.2 on; in an earlier file it is a tag that file's readers skip.
+    if (tag == kSectionLossy && out.desc.version_minor >= 2) BRICKFMT_RETURN_IF_ERROR(decode_lossy(payload, out, pos));
   }
   return Status::ok();
 }
@@ -514,6 +531,7 @@ Status decode_histograms_and_metadata(ByteReader& r, IndexContents& out) {
   std::uint32_t entries = 0;
   if (!r.get(&entries) || entries > r.remaining() / 8)
     return corrupt("metadata entry count is impossible" + at(r.pos()));
+  out.desc.volume.metadata.reserve(entries);  // ≤ remaining / 8: bounded by the index (memory_limits.hpp)
   for (std::uint32_t i = 0; i < entries; ++i) {
     std::string key, value;
     const std::size_t pos = r.pos();
@@ -525,6 +543,28 @@ Status decode_histograms_and_metadata(ByteReader& r, IndexContents& out) {
   if (out.desc.version_minor >= 1) BRICKFMT_RETURN_IF_ERROR(decode_sections(r, out));
   if (r.remaining() != 0)
     return corrupt(std::to_string(r.remaining()) + " unexpected bytes after the metadata" + at(r.pos()));
+  return Status::ok();
+}
+
+// R6: no two bricks share a stored byte (a writer stores them back to back, §2).
+Status check_payload_overlaps(const IndexContents& out) {
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> spans;  // (offset, record)
+  for (std::uint64_t i = 0; i < out.records.size(); ++i)
+    if (!out.records[i].is_constant()) spans.emplace_back(out.records[i].offset, i);
+  std::sort(spans.begin(), spans.end());
+  auto name = [&](std::uint64_t i) {
+    std::size_t k = 0;
+    while (k + 1 < out.level_first_record.size() && i >= out.level_first_record[k + 1]) ++k;
+    return brick_name(k, out.desc.levels[k].brick_grid, i - out.level_first_record[k]);
+  };
+  for (std::size_t j = 1; j < spans.size(); ++j) {
+    const BrickRecord& a = out.records[spans[j - 1].second];
+    if (a.offset + a.stored_bytes > spans[j].first) {  // both lie inside the file: no overflow
+      return corrupt(name(spans[j - 1].second) + ": stored bytes [" + std::to_string(a.offset) + ", +" +
+                     std::to_string(a.stored_bytes) + ") overlap those of " + name(spans[j].second) + " at offset " +
+                     std::to_string(spans[j].first));
+    }
+  }
   return Status::ok();
 }
 
@@ -545,6 +585,7 @@ Result<IndexContents> decode_index(std::span<const std::byte> bytes, const Super
   BRICKFMT_RETURN_IF_ERROR(decode_levels(r, level_count, out, record_count));
   std::uint64_t lossy_records = 0;
   BRICKFMT_RETURN_IF_ERROR(decode_records(r, out, sb, &lossy_records));
+  BRICKFMT_RETURN_IF_ERROR(check_payload_overlaps(out));
   BRICKFMT_RETURN_IF_ERROR(decode_histograms_and_metadata(r, out));
   // X3: lossy bricks come with the section that records their error bound, and it counts them.
   const std::uint64_t claimed = out.desc.lossy ? out.desc.lossy->lossy_bricks : 0;

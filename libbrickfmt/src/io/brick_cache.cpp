@@ -1,4 +1,5 @@
 #include "brickfmt/brick_cache.hpp"
+#include "core/api_errors.hpp"
 
 #include <condition_variable>
 #include <list>
@@ -84,7 +85,7 @@ BrickCache::~BrickCache() = default;
 
 const Reader& BrickCache::reader() const { return impl_->reader; }
 
-Result<std::shared_ptr<const DecodedBrick>> BrickCache::get(std::size_t level, const Vec3u& pos) {
+Result<std::shared_ptr<const DecodedBrick>> BrickCache::get(std::size_t level, const Vec3u& pos) try {
   Impl& m = *impl_;
   if (level >= m.reader.level_count()) return invalid_argument("level " + std::to_string(level) + " does not exist");
   const Vec3u& g = m.reader.level(level).brick_grid;
@@ -93,16 +94,19 @@ Result<std::shared_ptr<const DecodedBrick>> BrickCache::get(std::size_t level, c
   std::unique_lock<std::mutex> lock(m.mutex);
   auto it = m.slots.find(k);
   if (it != m.slots.end()) {
-    ++m.counters.hits;
     m.touch(it->second, k);
     m.loaded.wait(lock, [&] {
       auto f = m.slots.find(k);
       return f == m.slots.end() || !f->second.loading;
     });
     auto f = m.slots.find(k);
-    if (f == m.slots.end()) return internal_error("brick left the cache while loading");
-    if (!f->second.error.is_ok()) return f->second.error;
-    return f->second.brick;
+    if (f != m.slots.end()) {
+      ++m.counters.hits;
+      if (!f->second.error.is_ok()) return f->second.error;
+      return f->second.brick;
+    }
+    // Loaded, then evicted by another thread before this one woke up (a cache under
+    // pressure): load it again, as a miss.
   }
   ++m.counters.misses;
   const std::uint64_t bytes = m.reader.brick_bytes(level, pos, true);
@@ -115,12 +119,18 @@ Result<std::shared_ptr<const DecodedBrick>> BrickCache::get(std::size_t level, c
   m.resident += bytes;
   lock.unlock();
 
-  auto brick = std::make_shared<DecodedBrick>();
-  brick->level = level;
-  brick->pos = pos;
-  brick->dims = m.reader.brick_dims(level, pos, true);
-  brick->data.resize(bytes);
-  Status s = m.reader.read_brick(level, pos, brick->data, true);
+  std::shared_ptr<DecodedBrick> brick;
+  Status s;
+  try {  // whatever happens here, the slot must stop loading: other threads wait for it
+    brick = std::make_shared<DecodedBrick>();
+    brick->level = level;
+    brick->pos = pos;
+    brick->dims = m.reader.brick_dims(level, pos, true);
+    brick->data.resize(bytes);
+    s = m.reader.read_brick(level, pos, brick->data, true);
+  } catch (...) {
+    s = detail::status_from_exception("BrickCache::get");
+  }
 
   lock.lock();
   m.counters.bytes_read += m.reader.brick(level, pos).stored_bytes;
@@ -141,6 +151,8 @@ Result<std::shared_ptr<const DecodedBrick>> BrickCache::get(std::size_t level, c
   lock.unlock();
   m.loaded.notify_all();
   return std::shared_ptr<const DecodedBrick>(brick);
+} catch (...) {
+  return detail::status_from_exception("BrickCache::get");
 }
 
 void BrickCache::end_frame() {

@@ -76,6 +76,7 @@ Status OutputFile::write_all(const std::byte* data, std::size_t n, std::uint64_t
     const ssize_t w = ::pwrite(fd_, data, n, static_cast<off_t>(offset));
     if (w < 0) {
       if (errno == EINTR) continue;
+      failed_offset_ = offset;
       return io_error(sys_error("write at offset " + std::to_string(offset) + " failed", target_));
     }
     data += w;
@@ -118,6 +119,10 @@ Status OutputFile::copy_from(int fd, std::uint64_t offset, std::uint64_t length)
   while (length > 0) {
     const ssize_t n = ::copy_file_range(fd, &in, fd_, &out, length, 0);
     if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && (errno == ENOSPC || errno == EIO || errno == EDQUOT || errno == EFBIG)) {
+      failed_offset_ = static_cast<std::uint64_t>(out);
+      return io_error(sys_error("write at offset " + std::to_string(out) + " failed", target_));
+    }
     if (n <= 0) {
       // Not supported across these filesystems: copy through a buffer.
       std::vector<std::byte> tmp(std::min<std::uint64_t>(length, kBufferBytes));
@@ -126,7 +131,8 @@ Status OutputFile::copy_from(int fd, std::uint64_t offset, std::uint64_t length)
         const ssize_t r = ::pread(fd, tmp.data(), chunk, in);
         if (r <= 0) {
           if (r < 0 && errno == EINTR) continue;
-          return io_error(sys_error("reading the spill file failed", target_));
+          failed_offset_ = static_cast<std::uint64_t>(out);
+          return io_error(sys_error("reading the spill file at offset " + std::to_string(in) + " failed", target_));
         }
         BRICKFMT_RETURN_IF_ERROR(write_all(tmp.data(), static_cast<std::size_t>(r), static_cast<std::uint64_t>(out)));
         in += r;
@@ -145,20 +151,38 @@ Status OutputFile::copy_from(int fd, std::uint64_t offset, std::uint64_t length)
 Status OutputFile::commit(bool sync) {
   BRICKFMT_RETURN_IF_ERROR(flush());
   if (sync && ::fsync(fd_) != 0) return io_error(sys_error("fsync failed", target_));
-  if (temp_path_.empty()) {
-    // Give the unnamed file a hidden name first: linkat cannot replace an existing target.
-    temp_path_ = hidden_temp_name(target_);
+  const bool was_unnamed = temp_path_.empty();
+  if (was_unnamed) {
+    // An unnamed file (O_TMPFILE). Closing a duplicate first reports what close
+    // reports (NFS flushes on every close) while the file has no name at all; then
+    // it is linked straight to the target when no file has that name, so at no
+    // moment does a temporary name exist that a kill could leave behind. linkat
+    // cannot replace a file: an existing target gets a hidden name, then rename.
+    const int keep = ::dup(fd_);
+    if (keep < 0) return io_error(sys_error("cannot duplicate the output descriptor", target_));
+    const int first = fd_;
+    fd_ = keep;
+    if (::close(first) != 0) return io_error(sys_error("close failed (data may not have been written)", target_));
     const std::string proc = "/proc/self/fd/" + std::to_string(fd_);
-    if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, temp_path_.c_str(), AT_SYMLINK_FOLLOW) != 0) {
-      const std::string msg = sys_error("cannot name the finished file", target_);
-      temp_path_.clear();
-      return io_error(msg);
+    if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, target_.c_str(), AT_SYMLINK_FOLLOW) != 0) {
+      if (errno != EEXIST) return io_error(sys_error("cannot name the finished file", target_));
+      temp_path_ = hidden_temp_name(target_);
+      if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, temp_path_.c_str(), AT_SYMLINK_FOLLOW) != 0) {
+        const std::string msg = sys_error("cannot name the finished file", target_);
+        temp_path_.clear();
+        return io_error(msg);
+      }
     }
   }
+  const bool named_target = was_unnamed && temp_path_.empty();
   const int fd = fd_;
   fd_ = -1;
-  if (::close(fd) != 0) return io_error(sys_error("close failed (data may not have been written)", target_));
-  if (::rename(temp_path_.c_str(), target_.c_str()) != 0) {
+  if (::close(fd) != 0) {
+    const std::string msg = sys_error("close failed (data may not have been written)", target_);
+    if (named_target) ::unlink(target_.c_str());  // it was ours, made by this commit
+    return io_error(msg);
+  }
+  if (!temp_path_.empty() && ::rename(temp_path_.c_str(), target_.c_str()) != 0) {
     return io_error(sys_error("cannot rename " + temp_path_ + " onto the target", target_));
   }
   temp_path_.clear();
@@ -179,6 +203,7 @@ Result<ScratchFile> ScratchFile::create(const std::string& directory) {
 #ifdef O_TMPFILE
   f.fd_ = ::open(directory.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
 #endif
+  f.directory_ = directory;
   if (f.fd_ < 0) {
     std::string templ = directory + "/.brickfmt-spill-XXXXXX";
     f.fd_ = ::mkstemp(templ.data());
@@ -201,7 +226,8 @@ Result<std::uint64_t> ScratchFile::append(std::span<const std::byte> bytes) {
     const ssize_t w = ::pwrite(fd_, p, n, static_cast<off_t>(off));
     if (w < 0) {
       if (errno == EINTR) continue;
-      return io_error(std::string("writing the spill file failed: ") + std::strerror(errno));
+      return io_error(directory_ + ": writing the spill file (compressed bricks beyond the memory budget) at offset " +
+                      std::to_string(off) + " failed: " + std::strerror(errno));
     }
     p += w;
     n -= static_cast<std::size_t>(w);
@@ -216,7 +242,10 @@ Status ScratchFile::read_at(std::uint64_t offset, std::span<std::byte> out) cons
   while (done < out.size()) {
     const ssize_t r = ::pread(fd_, out.data() + done, out.size() - done, static_cast<off_t>(offset + done));
     if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) return io_error("reading the spill file failed");
+    if (r <= 0) {
+      return io_error(directory_ + ": reading the spill file at offset " + std::to_string(offset + done) +
+                      " failed: " + (r < 0 ? std::strerror(errno) : "unexpected end"));
+    }
     done += static_cast<std::size_t>(r);
   }
   return Status::ok();

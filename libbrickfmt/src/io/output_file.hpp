@@ -28,6 +28,8 @@ class OutputFile {
   Status copy_from(int fd, std::uint64_t offset, std::uint64_t length);
   Status flush();
   std::uint64_t position() const { return position_; }
+  // Where the last failed write began (the file offset), for messages that name what it held.
+  std::uint64_t failed_offset() const { return failed_offset_; }
   // flush, optional fsync, close (checked), link/rename onto the target.
   Status commit(bool sync);
 
@@ -39,6 +41,7 @@ class OutputFile {
   int fd_ = -1;
   std::uint64_t position_ = 0;
   std::uint64_t flushed_ = 0;
+  std::uint64_t failed_offset_ = 0;
   std::vector<std::byte> buffer_;
 };
 
@@ -46,7 +49,9 @@ class OutputFile {
 class ScratchFile {
  public:
   static Result<ScratchFile> create(const std::string& directory);
-  ScratchFile(ScratchFile&& o) noexcept : fd_(o.fd_), size_(o.size_) { o.fd_ = -1; }
+  ScratchFile(ScratchFile&& o) noexcept : fd_(o.fd_), size_(o.size_), directory_(std::move(o.directory_)) {
+    o.fd_ = -1;
+  }
   ScratchFile& operator=(ScratchFile&&) = delete;
   ~ScratchFile();
   // Appends and returns the offset written at.
@@ -58,6 +63,7 @@ class ScratchFile {
   ScratchFile() = default;
   int fd_ = -1;
   std::uint64_t size_ = 0;
+  std::string directory_;  // for messages
 };
 
 }  // namespace brickfmt::detail

@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "brickfmt/io.hpp"
+#include "core/api_errors.hpp"
 
 namespace brickfmt {
 namespace {
@@ -63,7 +64,7 @@ class MemoryFile final : public RandomAccessFile {
 
 }  // namespace
 
-Result<std::unique_ptr<RandomAccessFile>> open_random_access_file(const std::string& path) {
+Result<std::unique_ptr<RandomAccessFile>> open_random_access_file(const std::string& path) try {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return io_error(path + ": cannot open: " + std::strerror(errno));
   struct stat st {};
@@ -77,6 +78,8 @@ Result<std::unique_ptr<RandomAccessFile>> open_random_access_file(const std::str
     return io_error(path + ": is a directory");
   }
   return std::unique_ptr<RandomAccessFile>(new PosixFile(fd, static_cast<std::uint64_t>(st.st_size), path));
+} catch (...) {
+  return detail::status_from_exception("open_random_access_file");
 }
 
 std::unique_ptr<RandomAccessFile> make_memory_file(std::vector<std::byte> bytes, std::string name) {

@@ -4,6 +4,7 @@
 
 #include "codec/checksum.hpp"
 #include "codec/payload.hpp"
+#include "core/api_errors.hpp"
 #include "format/index_codec.hpp"
 
 namespace brickfmt {
@@ -24,12 +25,15 @@ Reader::Reader(Reader&&) noexcept = default;
 Reader& Reader::operator=(Reader&&) noexcept = default;
 Reader::~Reader() = default;
 
-Result<Reader> Reader::open(const std::string& path) {
+Result<Reader> Reader::open(const std::string& path) try {
   BRICKFMT_ASSIGN_OR_RETURN(auto file, open_random_access_file(path));
   return open(std::move(file));
+} catch (...) {
+  return detail::status_from_exception("Reader::open");
 }
 
-Result<Reader> Reader::open(std::unique_ptr<RandomAccessFile> file) {
+Result<Reader> Reader::open(std::unique_ptr<RandomAccessFile> file) try {
+  if (!file) return invalid_argument("Reader::open: no file (null RandomAccessFile)");
   auto impl = std::make_unique<Impl>();
   const std::string name = file->name();
   std::array<std::byte, detail::kSuperblockBytes> head{};
@@ -46,11 +50,16 @@ Result<Reader> Reader::open(std::unique_ptr<RandomAccessFile> file) {
   impl->superblock = *sb;
   impl->index = std::move(index).value();
   return Reader(std::move(impl));
+} catch (...) {
+  return detail::status_from_exception("Reader::open");
 }
 
 const FileDescription& Reader::description() const { return impl_->index.desc; }
 std::size_t Reader::level_count() const { return impl_->index.desc.levels.size(); }
-const LevelGeometry& Reader::level(std::size_t k) const { return impl_->index.desc.levels.at(k); }
+const LevelGeometry& Reader::level(std::size_t k) const {
+  detail::check_precondition(k < level_count(), "Reader::level", "level index outside the file");
+  return impl_->index.desc.levels[k];
+}
 std::span<const SubBrickStats> Reader::sub_brick_stats() const { return impl_->index.sub_brick_stats; }
 
 const SubBrickStats* Reader::find_sub_brick_stats(const Vec3u& inner, std::uint32_t ghost) const {
@@ -65,17 +74,22 @@ std::uint64_t Reader::payload_offset() const { return impl_->superblock.payload_
 
 std::span<const BrickRecord> Reader::bricks(std::size_t k) const {
   const auto& idx = impl_->index;
+  detail::check_precondition(k < level_count(), "Reader::bricks", "level index outside the file");
   return std::span<const BrickRecord>(idx.records)
-      .subspan(idx.level_first_record.at(k), product(idx.desc.levels.at(k).brick_grid));
+      .subspan(idx.level_first_record[k], product(idx.desc.levels[k].brick_grid));
 }
 
 const BrickRecord& Reader::brick(std::size_t k, const Vec3u& p) const {
   const Vec3u& g = level(k).brick_grid;
+  detail::check_precondition(p[0] < g[0] && p[1] < g[1] && p[2] < g[2], "Reader::brick",
+                             "brick position outside the level's grid");
   return bricks(k)[(p[2] * g[1] + p[1]) * g[0] + p[0]];
 }
 
 const LevelHistogram& Reader::histogram(std::size_t k, std::uint32_t c) const {
-  return impl_->index.histograms.at(k).at(c);
+  detail::check_precondition(k < level_count() && c < description().volume.components, "Reader::histogram",
+                             "level or component outside the file");
+  return impl_->index.histograms[k][c];
 }
 
 Vec3u Reader::brick_dims(std::size_t k, const Vec3u& pos, bool with_ghosts) const {
@@ -105,20 +119,25 @@ Status check_position(const Reader& r, std::size_t k, const Vec3u& pos) {
 }
 }  // namespace
 
-Status Reader::read_stored_bytes(std::size_t k, const Vec3u& pos, std::vector<std::byte>* out) const {
+Status Reader::read_stored_bytes(std::size_t k, const Vec3u& pos, std::vector<std::byte>* out) const try {
   BRICKFMT_RETURN_IF_ERROR(check_position(*this, k, pos));
   const BrickRecord& rec = brick(k, pos);
   out->resize(rec.stored_bytes);
   if (rec.stored_bytes == 0) return Status::ok();
-  BRICKFMT_RETURN_IF_ERROR(impl_->file->read_at(rec.offset, *out));
+  if (Status s = impl_->file->read_at(rec.offset, *out); !s) {
+    return s.with_context(impl_->brick_name(k, pos) + ": reading its " + std::to_string(rec.stored_bytes) +
+                          " stored bytes at offset " + std::to_string(rec.offset) + ": ");
+  }
   if (detail::checksum64(*out) != rec.checksum) {
     return corrupt(impl_->brick_name(k, pos) + ": checksum mismatch in the " + std::to_string(rec.stored_bytes) +
                    " stored bytes at offset " + std::to_string(rec.offset));
   }
   return Status::ok();
+} catch (...) {
+  return detail::status_from_exception("Reader::read_stored_bytes");
 }
 
-Status Reader::read_brick(std::size_t k, const Vec3u& pos, std::span<std::byte> out, bool with_ghosts) const {
+Status Reader::read_brick(std::size_t k, const Vec3u& pos, std::span<std::byte> out, bool with_ghosts) const try {
   BRICKFMT_RETURN_IF_ERROR(check_position(*this, k, pos));
   const FileDescription& d = description();
   const std::size_t scalar = voxel_type_size(d.volume.type);
@@ -158,9 +177,11 @@ Status Reader::read_brick(std::size_t k, const Vec3u& pos, std::span<std::byte> 
     }
   }
   return Status::ok();
+} catch (...) {
+  return detail::status_from_exception("Reader::read_brick");
 }
 
-Status Reader::read_box(std::size_t k, const Box& box, std::span<std::byte> out) const {
+Status Reader::read_box(std::size_t k, const Box& box, std::span<std::byte> out) const try {
   if (k >= level_count()) return invalid_argument("level " + std::to_string(k) + " does not exist");
   const FileDescription& d = description();
   const LevelGeometry& lv = level(k);
@@ -202,6 +223,8 @@ Status Reader::read_box(std::size_t k, const Box& box, std::span<std::byte> out)
     }
   }
   return Status::ok();
+} catch (...) {
+  return detail::status_from_exception("Reader::read_box");
 }
 
 }  // namespace brickfmt

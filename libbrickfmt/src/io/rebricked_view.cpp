@@ -1,6 +1,7 @@
 #include <cstring>
 
 #include "brickfmt/rebrick.hpp"
+#include "core/api_errors.hpp"
 #include "format/scalar_traits.hpp"
 
 namespace brickfmt {
@@ -35,7 +36,7 @@ RebrickedView::RebrickedView(BrickCache& cache, const Vec3u& inner, std::uint32_
   stats_ = reader_->find_sub_brick_stats(inner, ghost);
 }
 
-Result<RebrickedView> RebrickedView::create(BrickCache& cache, const Vec3u& inner, std::uint32_t ghost) {
+Result<RebrickedView> RebrickedView::create(BrickCache& cache, const Vec3u& inner, std::uint32_t ghost) try {
   const Vec3u& stored = cache.reader().description().brick_inner;
   BRICKFMT_RETURN_IF_ERROR(validate_brick_shape(inner, ghost));
   for (int a = 0; a < 3; ++a) {
@@ -45,12 +46,14 @@ Result<RebrickedView> RebrickedView::create(BrickCache& cache, const Vec3u& inne
     }
   }
   return RebrickedView(cache, inner, ghost);
+} catch (...) {
+  return detail::status_from_exception("RebrickedView::create");
 }
 
 std::size_t RebrickedView::level_count() const { return levels_.size(); }
 
 Vec3u RebrickedView::brick_dims(std::size_t k, const Vec3u& pos, bool with_ghosts) const {
-  const LevelGeometry& lv = levels_.at(k);
+  const LevelGeometry& lv = level(k);
   return with_ghosts ? brick_stored_dims(lv.dims, inner_, ghost_, pos) : brick_inner_box(lv.dims, inner_, pos).extent();
 }
 
@@ -109,7 +112,8 @@ Status RebrickedView::gather(std::size_t k, const Box& box, std::byte* out) cons
   return Status::ok();
 }
 
-Status RebrickedView::read_brick(std::size_t k, const Vec3u& pos, std::span<std::byte> out, bool with_ghosts) const {
+Status RebrickedView::read_brick(std::size_t k, const Vec3u& pos, std::span<std::byte> out, bool with_ghosts) const
+    try {
   if (k >= levels_.size()) return invalid_argument("level " + std::to_string(k) + " does not exist");
   const LevelGeometry& lv = levels_[k];
   if (pos[0] >= lv.brick_grid[0] || pos[1] >= lv.brick_grid[1] || pos[2] >= lv.brick_grid[2]) {
@@ -144,13 +148,17 @@ Status RebrickedView::read_brick(std::size_t k, const Vec3u& pos, std::span<std:
     }
   }
   return Status::ok();
+} catch (...) {
+  return detail::status_from_exception("RebrickedView::read_brick");
 }
 
 RebrickedRecord RebrickedView::record(std::size_t k, const Vec3u& pos) const {
   RebrickedRecord r;
-  const LevelGeometry& lv = levels_.at(k);
+  const LevelGeometry& lv = level(k);
+  detail::check_precondition(pos[0] < lv.brick_grid[0] && pos[1] < lv.brick_grid[1] && pos[2] < lv.brick_grid[2],
+                             "RebrickedView::record", "small brick position outside the level's grid");
   if (stats_) {
-    const BrickMinMax& m = stats_->levels.at(k).at((pos[2] * lv.brick_grid[1] + pos[1]) * lv.brick_grid[0] + pos[0]);
+    const BrickMinMax& m = stats_->levels[k][(pos[2] * lv.brick_grid[1] + pos[1]) * lv.brick_grid[0] + pos[0]];
     r.min = m.min;
     r.max = m.max;
     r.exact = true;
@@ -178,7 +186,7 @@ RebrickedRecord RebrickedView::record(std::size_t k, const Vec3u& pos) const {
   return r;
 }
 
-Result<RebrickedRecord> RebrickedView::exact_record(std::size_t k, const Vec3u& pos) const {
+Result<RebrickedRecord> RebrickedView::exact_record(std::size_t k, const Vec3u& pos) const try {
   std::vector<std::byte> b(brick_bytes(k, pos, true));
   BRICKFMT_RETURN_IF_ERROR(read_brick(k, pos, b, true));
   const FileDescription& d = reader_->description();
@@ -208,6 +216,8 @@ Result<RebrickedRecord> RebrickedView::exact_record(std::size_t k, const Vec3u& 
     }
   });
   return r;
+} catch (...) {
+  return detail::status_from_exception("RebrickedView::exact_record");
 }
 
 BrickFileSource::BrickFileSource(BrickCache& cache, std::size_t level) : cache_(cache), level_(level) {
@@ -219,7 +229,7 @@ BrickFileSource::BrickFileSource(BrickCache& cache, std::size_t level) : cache_(
   desc_.origin = lv.origin;
 }
 
-Status BrickFileSource::read_slab(std::uint64_t z0, std::uint64_t nz, std::span<std::byte> out) {
+Status BrickFileSource::read_slab(std::uint64_t z0, std::uint64_t nz, std::span<std::byte> out) try {
   const Reader& r = cache_.reader();
   const std::size_t vb = desc_.voxel_bytes();
   const Vec3u& dims = desc_.dims;
@@ -242,6 +252,8 @@ Status BrickFileSource::read_slab(std::uint64_t z0, std::uint64_t nz, std::span<
           }
       }
   return Status::ok();
+} catch (...) {
+  return detail::status_from_exception("BrickFileSource::read_slab");
 }
 
 }  // namespace brickfmt

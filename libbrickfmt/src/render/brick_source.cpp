@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/api_errors.hpp"
 #include "format/scalar_traits.hpp"
 
 namespace brickfmt {
@@ -50,9 +51,11 @@ class StoredSource final : public BrickSource {
   std::uint32_t ghost() const override { return r_.description().ghost; }
   BrickRange range(std::size_t k, const Vec3u& pos, std::uint32_t component) const override {
     const BrickRecord& rec = r_.brick(k, pos);
-    return float_range(r_.description().volume.type, rec.min.at(component), rec.max.at(component));
+    detail::check_precondition(component < description().volume.components, "BrickSource::range",
+                               "component outside the volume");
+    return float_range(r_.description().volume.type, rec.min[component], rec.max[component]);
   }
-  Status read_brick(std::size_t k, const Vec3u& pos, std::uint32_t component, std::span<float> out) const override {
+  Status read_brick(std::size_t k, const Vec3u& pos, std::uint32_t component, std::span<float> out) const override try {
     BRICKFMT_RETURN_IF_ERROR(check_component(description(), component));
     const std::size_t bytes = r_.brick_bytes(k, pos, true);
     const VolumeDesc& v = description().volume;
@@ -66,6 +69,8 @@ class StoredSource final : public BrickSource {
     read_.fetch_add(r_.brick(k, pos).stored_bytes, std::memory_order_relaxed);
     decoded_.fetch_add(bytes, std::memory_order_relaxed);
     return Status::ok();
+  } catch (...) {
+    return detail::status_from_exception("BrickSource::read_brick");
   }
   SourceCounters counters() const override {
     return {bricks_.load(std::memory_order_relaxed), read_.load(std::memory_order_relaxed),
@@ -87,9 +92,11 @@ class RebrickedSource final : public BrickSource {
   std::uint32_t ghost() const override { return view_.ghost(); }
   BrickRange range(std::size_t k, const Vec3u& pos, std::uint32_t component) const override {
     const RebrickedRecord rec = view_.record(k, pos);
-    return float_range(description().volume.type, rec.min.at(component), rec.max.at(component));
+    detail::check_precondition(component < description().volume.components, "BrickSource::range",
+                               "component outside the volume");
+    return float_range(description().volume.type, rec.min[component], rec.max[component]);
   }
-  Status read_brick(std::size_t k, const Vec3u& pos, std::uint32_t component, std::span<float> out) const override {
+  Status read_brick(std::size_t k, const Vec3u& pos, std::uint32_t component, std::span<float> out) const override try {
     BRICKFMT_RETURN_IF_ERROR(check_component(description(), component));
     const std::size_t bytes = view_.brick_bytes(k, pos, true);
     const VolumeDesc& v = description().volume;
@@ -101,6 +108,8 @@ class RebrickedSource final : public BrickSource {
     to_float(v.type, v.components, component, buf.data(), out.size(), out.data());
     bricks_.fetch_add(1, std::memory_order_relaxed);
     return Status::ok();
+  } catch (...) {
+    return detail::status_from_exception("BrickSource::read_brick");
   }
   SourceCounters counters() const override {
     const CacheCounters c = cache_.counters();
@@ -122,7 +131,7 @@ std::unique_ptr<BrickSource> make_rebricked_source(const RebrickedView& view, co
 }
 
 Result<std::vector<float>> read_level_as_float(const Reader& reader, std::size_t k, std::uint32_t component,
-                                               std::uint64_t max_bytes) {
+                                               std::uint64_t max_bytes) try {
   BRICKFMT_RETURN_IF_ERROR(check_component(reader.description(), component));
   if (k >= reader.level_count()) return invalid_argument("level " + std::to_string(k) + " does not exist");
   const LevelGeometry& lv = reader.level(k);
@@ -143,6 +152,8 @@ Result<std::vector<float>> read_level_as_float(const Reader& reader, std::size_t
     to_float(v.type, v.components, component, buf.data(), box.voxels(), out.data() + z * lv.dims[0] * lv.dims[1]);
   }
   return out;
+} catch (...) {
+  return detail::status_from_exception("read_level_as_float");
 }
 
 }  // namespace brickfmt

@@ -1,5 +1,6 @@
 // Level choice, the missing-brick set and the brick pool of a ray-guided renderer.
 #include "brickfmt/ray_guidance.hpp"
+#include "core/api_errors.hpp"
 
 #include <tbb/parallel_for.h>
 
@@ -88,7 +89,7 @@ Vec3u BrickPool::brick_pos(std::size_t k, std::uint64_t index) const {
   return {index % g[0], (index / g[0]) % g[1], index / (g[0] * g[1])};
 }
 
-Status BrickPool::pin_coarsest() {
+Status BrickPool::pin_coarsest() try {
   const std::size_t k = source_.level_count() - 1;
   std::vector<std::uint64_t> keys;
   for (std::uint64_t i = 0; i < product(source_.level(k).brick_grid); ++i) keys.push_back(pack_brick_key(k, i));
@@ -98,9 +99,11 @@ Status BrickPool::pin_coarsest() {
                          " bytes) cannot hold the coarsest level; give it more memory");
   for (std::uint64_t i = 0; i < product(source_.level(k).brick_grid); ++i) slots_[level_base_[k] + i].pinned = 1;
   return Status::ok();
+} catch (...) {
+  return detail::status_from_exception("BrickPool::pin_coarsest");
 }
 
-Result<PageReport> BrickPool::page_in(std::span<const std::uint64_t> keys) {
+Result<PageReport> BrickPool::page_in(std::span<const std::uint64_t> keys) try {
   PageReport report;
   // What to load: valid, distinct, not resident, in the order given.
   struct Want {
@@ -210,6 +213,8 @@ Result<PageReport> BrickPool::page_in(std::span<const std::uint64_t> keys) {
   report.bytes_read = after.bytes_read - before.bytes_read;
   report.bytes_decoded = after.bytes_decoded - before.bytes_decoded;
   return report;
+} catch (...) {
+  return detail::status_from_exception("BrickPool::page_in");
 }
 
 std::uint64_t BrickPool::touched_bricks(std::uint32_t since) const {

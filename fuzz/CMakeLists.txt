@@ -1,0 +1,33 @@
+# libFuzzer targets: one file each (fuzz_NAME.cpp) and one line each below.
+# Built only with -DBRICKFMT_FUZZ=ON by Clang, in a build tree of their own
+# (scripts/fuzz.sh configures build-fuzz). A line names the target, the seed kind
+# fuzz_seeds writes for it (make_seeds.cpp) and the largest input libFuzzer makes;
+# scripts/fuzz.sh reads these lines (--list prints the names).
+add_library(brickfmt_fuzz_support INTERFACE)
+target_include_directories(brickfmt_fuzz_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${XXHASH_INCLUDE_DIRS})
+target_link_libraries(brickfmt_fuzz_support INTERFACE brickfmt)
+
+function(brickfmt_fuzz_target name)
+  cmake_parse_arguments(F "" "SEEDS;MAX_LEN" "" ${ARGN})
+  add_executable(fuzz_${name} fuzz_${name}.cpp)
+  target_link_libraries(fuzz_${name} PRIVATE brickfmt_fuzz_support)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  target_compile_options(fuzz_${name} PRIVATE ${BRICKFMT_WARNINGS})
+endfunction()
+
+brickfmt_fuzz_target(reader          SEEDS files     MAX_LEN 65536)
+brickfmt_fuzz_target(views           SEEDS files     MAX_LEN 65536)
+brickfmt_fuzz_target(index           SEEDS index     MAX_LEN 65536)
+brickfmt_fuzz_target(codec_lz4       SEEDS lz4       MAX_LEN 16384)
+brickfmt_fuzz_target(codec_lz4hc     SEEDS lz4hc     MAX_LEN 16384)
+brickfmt_fuzz_target(codec_zstd      SEEDS zstd      MAX_LEN 16384)
+brickfmt_fuzz_target(codec_bzip2     SEEDS bzip2     MAX_LEN 16384)
+brickfmt_fuzz_target(codec_zfp       SEEDS zfp       MAX_LEN 16384)
+brickfmt_fuzz_target(codec_quantized SEEDS quantized MAX_LEN 16384)
+brickfmt_fuzz_target(codec_shuffle   SEEDS shuffle   MAX_LEN 4096)
+
+# The seed corpora from the library's own files and tests/golden.
+add_executable(fuzz_seeds make_seeds.cpp)
+target_link_libraries(fuzz_seeds PRIVATE brickfmt_fuzz_support)
+target_compile_options(fuzz_seeds PRIVATE ${BRICKFMT_WARNINGS})
