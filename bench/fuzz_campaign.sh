@@ -90,19 +90,25 @@ shift 2 2>/dev/null || shift $#
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && mapfile -t targets < <("$root/scripts/fuzz.sh" --list)
 "$root/scripts/fuzz.sh" --build
+# Round robin, one run of at most SECONDS per target and round, so that every target
+# progresses however busy the machine is; a target that finds something stops.
 status=0
-for t in "${targets[@]}"; do
-  done_so_far=$(executions "$t")
-  while [ "$done_so_far" -lt "$goal" ]; do
+declare -A stopped=()
+while :; do
+  ran=0
+  for t in "${targets[@]}"; do
+    done_so_far=$(executions "$t")
+    [ "$done_so_far" -ge "$goal" ] || [ -n "${stopped[$t]:-}" ] && continue
+    ran=1
     n=$(ls "$logs/$t"-*.log 2>/dev/null | wc -l)
     echo "campaign: $t: $done_so_far of $goal executions; run $n ($(uptime | sed 's/.*load/load/'))"
     "$root/scripts/fuzz.sh" "$t" "$seconds" -runs=$((goal - done_so_far)) >"$logs/$t-$n.log" 2>&1 || {
       echo "campaign: $t found something: $logs/$t-$n.log" >&2
+      stopped[$t]=1
       status=1
-      break
     }
-    done_so_far=$(executions "$t")
   done
+  [ "$ran" -eq 1 ] || break
 done
 line_coverage "${targets[@]}" || echo "campaign: no line coverage (the coverage build failed)" >&2
 report $("$root/scripts/fuzz.sh" --list)

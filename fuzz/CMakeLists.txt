@@ -8,10 +8,12 @@ target_include_directories(brickfmt_fuzz_support INTERFACE ${CMAKE_CURRENT_SOURC
   ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${XXHASH_INCLUDE_DIRS})
 target_link_libraries(brickfmt_fuzz_support INTERFACE brickfmt)
 
+# LIBS: what else the target links (an importer target: brick_importers, which needs the
+# fuzz build configured with -DBRICKFMT_BUILD_TOOLS=ON).
 function(brickfmt_fuzz_target name)
-  cmake_parse_arguments(F "" "SEEDS;MAX_LEN" "" ${ARGN})
+  cmake_parse_arguments(F "" "SEEDS;MAX_LEN" "LIBS" ${ARGN})
   add_executable(fuzz_${name} fuzz_${name}.cpp)
-  target_link_libraries(fuzz_${name} PRIVATE brickfmt_fuzz_support)
+  target_link_libraries(fuzz_${name} PRIVATE brickfmt_fuzz_support ${F_LIBS})
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   target_compile_options(fuzz_${name} PRIVATE ${BRICKFMT_WARNINGS})
 endfunction()

@@ -37,9 +37,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     brickfmt_fuzz::check_error(decoded.status(), "decode_index");
     return 0;
   }
-  // Canonical form: encode, decode again, encode again: the same bytes.
+  // Canonical form: encode (as this library writes: the current minor version, whose
+  // index has the section area), decode again, encode again: the same bytes.
   const std::vector<std::byte> once = detail::encode_index(*decoded);
   Superblock sb2 = sb;
+  sb2.version_minor = kFormatVersionMinor;
   sb2.index_bytes = once.size();
   sb2.index_checksum = detail::checksum64(once);
   auto again = detail::decode_index(once, sb2);

@@ -83,7 +83,7 @@ class AllocMeter {
   // Starts measuring: peak() is then the most bytes live at once above the current level.
   static void start() {
     base().store(live().load());
-    peak().store(live().load());
+    peak_ref().store(live().load());
   }
   static std::uint64_t peak() { return peak_ref().load() - base().load(); }
   // Fails when the peak since start() exceeded `limit`.

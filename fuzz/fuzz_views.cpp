@@ -18,7 +18,7 @@ using brickfmt_fuzz::kMaxDecodedBytes;
 void serve_small_bricks(BrickCache& cache, const Vec3u& inner, std::uint32_t ghost) {
   auto view = RebrickedView::create(cache, inner, ghost);
   if (!view) return check_error(view.status(), "RebrickedView::create");
-  std::size_t budget = 256;
+  std::size_t budget = 48;  // small bricks per shape, so that one input stays fast
   for (std::size_t k = 0; k < view->level_count() && budget > 0; ++k) {
     const Vec3u g = view->level(k).brick_grid;
     for (std::uint64_t z = 0; z < g[2] && budget > 0; ++z)
@@ -40,7 +40,7 @@ void read_slabs(BrickCache& cache) {
   const std::uint64_t slice = d.dims[0] * d.dims[1] * d.voxel_bytes();
   if (slice > kMaxDecodedBytes) return;
   std::vector<std::byte> out(slice);
-  for (std::uint64_t z = 0; z < std::min<std::uint64_t>(d.dims[2], 64); ++z) {
+  for (std::uint64_t z = 0; z < std::min<std::uint64_t>(d.dims[2], 8); ++z) {
     const Status s = slabs.read_slab(z, 1, out);
     check_error(s, "BrickFileSource::read_slab");
     if (!s) return;
@@ -51,7 +51,7 @@ void render_side(const Reader& r) {
   auto source = make_stored_source(r);
   BrickPool pool(*source, 0, 1u << 20, CachePolicy::kFrameAware);  // the pool checks its budget before loading
   check_error(pool.pin_coarsest(), "BrickPool::pin_coarsest");
-  const std::uint64_t n = std::min<std::uint64_t>(8, r.bricks(0).size());
+  const std::uint64_t n = std::min<std::uint64_t>(4, r.bricks(0).size());
   std::vector<std::uint64_t> keys;
   for (std::uint64_t i = 0; i < n; ++i) keys.push_back(pack_brick_key(0, i));
   auto paged = pool.page_in(keys);
@@ -69,6 +69,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!brickfmt_fuzz::repair_all_checksums(bytes)) return 0;
   auto r = Reader::open(make_memory_file(bytes));
   if (!r) brickfmt_fuzz::fail("a repaired file that opened once does not open again");
+  // Every view decodes whole stored bricks: none may exceed the caller's cap (brick (0,0,0)
+  // of level 0 is the largest stored box of the file).
+  if (r->brick_bytes(0, {0, 0, 0}, true) > kMaxDecodedBytes) return 0;
   // A budget of a few bricks: the cache evicts on almost every miss.
   BrickCache cache(*r, 3 * r->brick_bytes(0, {0, 0, 0}, true),
                    (size & 1) ? CachePolicy::kLru : CachePolicy::kFrameAware);

@@ -199,23 +199,10 @@ class Corpus {
   std::map<std::string, std::set<std::string>> seen_;
 };
 
+// The seed kind of a stored brick: "quantized", or its codec's name (none: no codec target).
 const char* brick_kind(const BrickRecord& rec) {
   if (detail::quantize_bits_of(rec.filters) != 0) return "quantized";
-  switch (rec.codec) {
-    case CodecId::kLz4:
-      return "lz4";
-    case CodecId::kLz4hc:
-      return "lz4hc";
-    case CodecId::kZstd:
-      return "zstd";
-    case CodecId::kBzip2:
-      return "bzip2";
-    case CodecId::kZfp:
-      return "zfp";
-    case CodecId::kNone:
-      return nullptr;
-  }
-  return nullptr;
+  return rec.codec == CodecId::kNone ? nullptr : codec_name(rec.codec);
 }
 
 // A file's index and each of its stored bricks, as seeds of the other kinds.

@@ -13,7 +13,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${BRICKFMT_FUZZ_BUILD:-$root/build-fuzz}"
-lines() { sed -n 's/^brickfmt_fuzz_target(\([a-z0-9_]*\) *SEEDS \([a-z0-9_]*\) *MAX_LEN \([0-9]*\)).*/\1 \2 \3/p' "$root/fuzz/CMakeLists.txt"; }
+lines() { sed -n 's/^brickfmt_fuzz_target(\([a-z0-9_]*\) *SEEDS \([a-z0-9_]*\) *MAX_LEN \([0-9]*\).*/\1 \2 \3/p' "$root/fuzz/CMakeLists.txt"; }
 
 if [ "${1:-}" = "--list" ]; then
   lines | cut -d' ' -f1
@@ -25,10 +25,16 @@ if [ $# -lt 1 ] || { [ "$1" != "--build" ] && [ $# -lt 2 ]; }; then
 fi
 
 if [ ! -f "$build/build.ninja" ]; then
-  CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBRICKFMT_FUZZ=ON \
-    -DBRICKFMT_BUILD_TESTS=OFF -DBRICKFMT_BUILD_BENCH=OFF -DBRICKFMT_BUILD_TOOLS=OFF >/dev/null
+  # -O1 with assertions on: libFuzzer's advice, faster to build than -O2, and every assert
+  # on an invariant becomes a check the fuzzers can trip.
+  CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+    -DCMAKE_C_FLAGS_DEBUG="-O1 -g" -DBRICKFMT_FUZZ=ON -DBRICKFMT_BUILD_TESTS=OFF -DBRICKFMT_BUILD_BENCH=OFF \
+    -DBRICKFMT_BUILD_TOOLS=OFF >/dev/null
 fi
-cmake --build "$build" -j "${BRICKFMT_JOBS:-2}" >/dev/null
+if ! cmake --build "$build" -j "${BRICKFMT_JOBS:-2}" >"$build/fuzz-build.log" 2>&1; then
+  tail -30 "$build/fuzz-build.log" >&2
+  exit 1
+fi
 seeds="$build/fuzz/seeds"
 stamp="$seeds/.made"
 if [ ! -f "$stamp" ] || [ "$build/fuzz/fuzz_seeds" -nt "$stamp" ] ||

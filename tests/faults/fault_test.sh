@@ -80,7 +80,7 @@ if [ "$(id -u)" -eq 0 ] && mount -t tmpfs -o size=4m tmpfs "$mnt" 2>/dev/null; t
     "$convert" synth:noise:64x64x64:u16 --brick 16 -q -o "$mnt/out.brick"
   rm -f "$mnt/filler"
   # SIGKILL on the small filesystem: an unnamed O_TMPFILE output and spill file vanish with the process.
-  "$convert" synth:mandelbulb:384x384x384:u16 --threads 1 -q -o "$mnt/killed.brick" 2>/dev/null &
+  "$convert" synth:mandelbulb:512x512x384:u16 --threads 1 -q -o "$mnt/killed.brick" 2>/dev/null &
   pid=$!
   sleep 1
   kill -KILL "$pid"
@@ -155,7 +155,12 @@ for sig in INT KILL; do
   "$convert" synth:noise:512x512x512:u16 --brick 16 --memory 56MiB --threads 1 -q -o "$work/out/sig.brick" \
     2>"$work/sig.err" &
   pid=$!
-  sleep 2
+  # The signal comes once 16 MiB went to the spill file (its /proc/PID/io): mid-conversion.
+  for _ in $(seq 1200); do
+    written=$(sed -n 's/^wchar: //p' "/proc/$pid/io" 2>/dev/null || echo 0)
+    [ "${written:-0}" -gt $((16 << 20)) ] && break
+    sleep 0.05
+  done
   kill -"$sig" "$pid"
   wait "$pid" 2>/dev/null
   rc=$?

@@ -312,6 +312,19 @@ void grow_last_brick(Bytes& b, const Layout& l, const Bytes& extra) {
 }
 
 using Recipe = std::function<void(Bytes&)>;
+// Index header byte `at` (index offset) or byte `at` of brick record 0 set to `v`, index checksum fixed.
+Recipe header_byte(std::size_t at, std::uint8_t v) {
+  return [=](Bytes& b) {
+    b[64 + at] = std::byte{v};
+    fix_index(b);
+  };
+}
+Recipe record0_byte(std::size_t at, std::uint8_t v) {
+  return [=](Bytes& b) {
+    b[layout_of(b).records + at] = std::byte{v};
+    fix_index(b);
+  };
+}
 const std::map<std::string, Recipe>& recipes() {
   auto is = [](CodecId c) { return [c](const BrickRecord& r) { return !r.is_constant() && r.codec == c; }; };
   static const std::map<std::string, Recipe> all = {
@@ -342,27 +355,15 @@ const std::map<std::string, Recipe>& recipes() {
          b[64] = std::byte{'X'};
          fix_index(b);
        }},
-      {"unknown-voxel-type",
-       [](Bytes& b) {
-         b[64 + 92] = std::byte{10};
-         fix_index(b);
-       }},
-      {"unknown-codec",
-       [](Bytes& b) {
-         b[64 + 97] = std::byte{9};
-         fix_index(b);
-       }},
+      {"unknown-voxel-type", header_byte(92, 10)},
+      {"unknown-codec", header_byte(97, 9)},
       {"unknown-codec-newer-minor",
        [](Bytes& b) {
          b[64 + 97] = std::byte{9};
          put_u16(b, 10, 3);
          fix_index(b);
        }},
-      {"reserved-header-byte",
-       [](Bytes& b) {
-         b[64 + 99] = std::byte{1};
-         fix_index(b);
-       }},
+      {"reserved-header-byte", header_byte(99, 1)},
       {"record-bytes",
        [](Bytes& b) {
          put_u32(b, 64 + 100, 56);
@@ -395,26 +396,10 @@ const std::map<std::string, Recipe>& recipes() {
          put_u64(b, layout_of(b).records + 8, 3);
          fix_index(b);
        }},
-      {"codec-level-of-none",
-       [](Bytes& b) {
-         b[layout_of(b).records + 25] = std::byte{1};
-         fix_index(b);
-       }},
-      {"unknown-filter-bit",
-       [](Bytes& b) {
-         b[layout_of(b).records + 26] = std::byte{8};
-         fix_index(b);
-       }},
-      {"constant-with-payload",
-       [](Bytes& b) {
-         b[layout_of(b).records + 27] = std::byte{1};
-         fix_index(b);
-       }},
-      {"slot-padding",
-       [](Bytes& b) {
-         b[layout_of(b).records + 33] = std::byte{1};
-         fix_index(b);
-       }},
+      {"codec-level-of-none", record0_byte(25, 1)},
+      {"unknown-filter-bit", record0_byte(26, 8)},
+      {"constant-with-payload", record0_byte(27, 1)},
+      {"slot-padding", record0_byte(33, 1)},
       // Histograms, metadata, sections (G1, M1, E1, X1)
       {"histogram-bin-range",
        [](Bytes& b) {

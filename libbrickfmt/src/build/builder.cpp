@@ -75,13 +75,17 @@ Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, 
   index.histograms = std::move(cascade->histograms);
   index.sub_brick_stats = std::move(cascade->sub_brick_stats);
   if (plan.encode.lossy()) index.desc.lossy = summarize_losses(plan, cascade->losses);
-  if (options.progress) {
-    BuildProgress p;
-    p.slices_done = p.slices_total = plan.desc.volume.dims[2];
-    p.assembling = true;
-    if (!options.progress(p)) return cancelled("cancelled while writing the file");
-  }
-  BRICKFMT_ASSIGN_OR_RETURN(std::uint64_t file_bytes, assemble_file(out, index, stager));
+  // While the file is written the callback is asked again every 64 MiB: a large file
+  // (gigabytes copied from the spill file) can still be cancelled before it is named.
+  BuildProgress assembling;
+  assembling.slices_done = assembling.slices_total = plan.desc.volume.dims[2];
+  assembling.assembling = true;
+  auto keep_going = [&](std::uint64_t written) {
+    assembling.stored_bytes = written;
+    return !options.progress || options.progress(assembling);
+  };
+  if (!keep_going(0)) return cancelled("cancelled while writing the file");
+  BRICKFMT_ASSIGN_OR_RETURN(std::uint64_t file_bytes, assemble_file(out, index, stager, keep_going));
   BRICKFMT_RETURN_IF_ERROR(commit_file(out, index, options.fsync));
 
   BuildReport report;

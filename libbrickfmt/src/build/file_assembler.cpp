@@ -36,7 +36,8 @@ Status commit_file(OutputFile& out, const IndexContents& index, bool sync) {
   return name_write_failure(out.commit(sync), out, index);
 }
 
-Result<std::uint64_t> assemble_file(OutputFile& out, IndexContents& index, const BrickStager& stager) {
+Result<std::uint64_t> assemble_file(OutputFile& out, IndexContents& index, const BrickStager& stager,
+                                    const std::function<bool(std::uint64_t)>& keep_going) {
   const FileDescription& d = index.desc;
   // Disk order first: the index (with offsets) precedes the payloads.
   std::vector<std::uint64_t> disk_order;
@@ -78,9 +79,15 @@ Result<std::uint64_t> assemble_file(OutputFile& out, IndexContents& index, const
     run_length = 0;
     return s;
   };
+  constexpr std::uint64_t kAskEvery = std::uint64_t{64} << 20;
+  std::uint64_t next_ask = kAskEvery;
   for (std::uint64_t r : disk_order) {
     const BrickRecord& rec = index.records[r];
     if (rec.is_constant()) continue;
+    if (rec.offset >= next_ask) {
+      if (!keep_going(rec.offset)) return cancelled("cancelled while writing the file");
+      next_ask = rec.offset + kAskEvery;
+    }
     const BrickStager::Location loc = stager.location(r);
     if (loc.in_memory) {
       BRICKFMT_RETURN_IF_ERROR(flush_run());

@@ -2,6 +2,8 @@
 // disk order (coarsest level first, curve order within a level).
 #pragma once
 
+#include <functional>
+
 #include "brickfmt/builder.hpp"
 #include "build/brick_stager.hpp"
 #include "format/index_codec.hpp"
@@ -9,8 +11,10 @@
 
 namespace brickfmt::detail {
 
-// Assigns offsets to index.records, writes the file and returns its size.
-Result<std::uint64_t> assemble_file(OutputFile& out, IndexContents& index, const BrickStager& stager);
+// Assigns offsets to index.records, writes the file and returns its size. `keep_going`
+// (bytes written so far) is asked every 64 MiB; false stops with kCancelled.
+Result<std::uint64_t> assemble_file(OutputFile& out, IndexContents& index, const BrickStager& stager,
+                                    const std::function<bool(std::uint64_t)>& keep_going);
 // flush, close and rename (OutputFile::commit); a failed write names the part of the file it was in.
 Status commit_file(OutputFile& out, const IndexContents& index, bool sync);
 // An I/O error of `out` with the part of the file it hit ("while writing the stored bytes of
