@@ -17,7 +17,9 @@ using brickfmt_fuzz::check_error;
 using brickfmt_fuzz::fail;
 using brickfmt_fuzz::kMaxDecodedBytes;
 
-void read_brick_both_ways(const Reader& r, std::size_t k, const Vec3u& pos) {
+// Every brick is decoded with its ghosts; the first few of each level also without them
+// and as stored bytes (the same decoders again: a few suffice, and inputs stay fast).
+void read_brick_both_ways(const Reader& r, std::size_t k, const Vec3u& pos, bool all_ways) {
   const std::size_t full = r.brick_bytes(k, pos, true);
   if (full > kMaxDecodedBytes) return;  // a caller's own cap (memory_limits.hpp)
   const std::uint64_t limit = brick_decode_memory_limit(r.brick(k, pos).stored_bytes, full);
@@ -26,6 +28,7 @@ void read_brick_both_ways(const Reader& r, std::size_t k, const Vec3u& pos) {
   const Status s = r.read_brick(k, pos, with, true);
   AllocMeter::expect_at_most(limit, "read_brick");
   check_error(s, "read_brick");
+  if (!all_ways) return;
   AllocMeter::start();
   const Status t = r.read_brick(k, pos, inner, false);
   AllocMeter::expect_at_most(limit, "read_brick without ghosts");
@@ -61,13 +64,25 @@ void read_everything(const std::vector<std::byte>& bytes) {
   auto r = Reader::open(std::move(file));
   AllocMeter::expect_at_most(reader_open_memory_limit(bytes.size()), "Reader::open");
   if (!r) return check_error(r.status(), "Reader::open");
-  std::size_t budget = 4096;  // bricks per input, so that one input stays fast
+  // Bricks and decoded bytes per input, so that one input stays fast (a file of many large
+  // constant bricks is a few hundred bytes that decode to gigabytes, legitimately).
+  std::size_t budget = 4096;
+  std::uint64_t bytes_left = std::uint64_t{64} << 20;
   for (std::size_t k = 0; k < r->level_count(); ++k) {
     for (std::uint32_t c = 0; c < r->description().volume.components; ++c) (void)r->histogram(k, c);
     const Vec3u g = r->level(k).brick_grid;
+    std::size_t in_level = 0;
     for (std::uint64_t z = 0; z < g[2] && budget > 0; ++z)
       for (std::uint64_t y = 0; y < g[1] && budget > 0; ++y)
-        for (std::uint64_t x = 0; x < g[0] && budget > 0; ++x, --budget) read_brick_both_ways(*r, k, {x, y, z});
+        for (std::uint64_t x = 0; x < g[0] && budget > 0; ++x, --budget) {
+          const std::uint64_t bytes = r->brick_bytes(k, {x, y, z}, true);
+          if (bytes > bytes_left) {
+            budget = 0;
+            break;
+          }
+          bytes_left -= bytes;
+          read_brick_both_ways(*r, k, {x, y, z}, in_level++ < 8);
+        }
   }
   read_box_of(*r, 0);
   read_box_of(*r, r->level_count() - 1);

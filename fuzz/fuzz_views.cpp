@@ -25,7 +25,7 @@ void serve_small_bricks(BrickCache& cache, const Vec3u& inner, std::uint32_t gho
       for (std::uint64_t y = 0; y < g[1] && budget > 0; ++y)
         for (std::uint64_t x = 0; x < g[0] && budget > 0; ++x, --budget) {
           (void)view->record(k, {x, y, z});
-          if (view->brick_bytes(k, {x, y, z}, true) > kMaxDecodedBytes) continue;
+          if (view->brick_bytes(k, {x, y, z}, true) > kMaxDecodedBytes / 16) continue;  // 48 × 256 KiB at most
           std::vector<std::byte> b(view->brick_bytes(k, {x, y, z}, false));
           check_error(view->read_brick(k, {x, y, z}, b, false), "RebrickedView::read_brick");
           auto exact = view->exact_record(k, {x, y, z});
@@ -69,9 +69,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!brickfmt_fuzz::repair_all_checksums(bytes)) return 0;
   auto r = Reader::open(make_memory_file(bytes));
   if (!r) brickfmt_fuzz::fail("a repaired file that opened once does not open again");
-  // Every view decodes whole stored bricks: none may exceed the caller's cap (brick (0,0,0)
-  // of level 0 is the largest stored box of the file).
-  if (r->brick_bytes(0, {0, 0, 0}, true) > kMaxDecodedBytes) return 0;
+  // Every view decodes whole stored bricks, again and again as the cache evicts: none may
+  // exceed 1 MiB (brick (0,0,0) of level 0 is the largest stored box of the file).
+  if (r->brick_bytes(0, {0, 0, 0}, true) > kMaxDecodedBytes / 4) return 0;
   // A budget of a few bricks: the cache evicts on almost every miss.
   BrickCache cache(*r, 3 * r->brick_bytes(0, {0, 0, 0}, true),
                    (size & 1) ? CachePolicy::kLru : CachePolicy::kFrameAware);

@@ -101,6 +101,13 @@ for limit in 100 $((payload + (size - payload) / 2)) $((size - 1)); do
   run "injected: disk full after $limit of $size bytes" 3 "No space left on device" "$work/out/x.brick" \
     env LD_PRELOAD="$inject" BRICKFMT_FAULT_WRITE_LIMIT="$limit" "$convert" "${big[@]}" -o "$work/out/x.brick"
 done
+# A failed conversion leaves an existing file of the target's name as it was.
+cp "$work/ok.brick" "$work/out/old.brick"
+env LD_PRELOAD="$inject" BRICKFMT_FAULT_WRITE_LIMIT=5000000 "$convert" "${big[@]}" -o "$work/out/old.brick" 2>/dev/null
+rc=$?
+test "$rc" -eq 3 && cmp -s "$work/ok.brick" "$work/out/old.brick" && test "$(ls -A "$work/out")" = old.brick && pass ||
+  fail "disk full over an existing file: exit $rc, the old file changed or files were left: $(ls -A "$work/out")"
+rm -f "$work/out/old.brick"
 run "injected: disk full in the spill file" 3 "writing the spill file" "$work/out/x.brick" \
   env LD_PRELOAD="$inject" BRICKFMT_FAULT_WRITE_LIMIT=1000000 "$convert" "${big[@]}" --memory "$spill_memory" --threads 1 \
   -o "$work/out/x.brick"

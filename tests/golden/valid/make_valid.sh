@@ -35,5 +35,5 @@ conv "$c12" v1.2-f32-zfp.brick f32_17x11x9.raw 17,11,9 f32 --codec zfp:accuracy=
 conv "$c12" v1.2-f64-quantize16-zstd.brick f64_17x11x9.raw 17,11,9 f64 --quantize 16 --codec zstd:3 --brick 8
 conv "$c12" v1.2-f32-quantize8-lz4-shuffle.brick f32_17x11x9.raw 17,11,9 f32 --quantize 8 --codec lz4 --shuffle on --brick 8
 conv "$c12" v1.2-u16-lz4-subbricks.brick u16_23x17x11.raw 23,17,11 u16 --brick 16 --sub-brick-stats 4
+conv "$c12" v1.2-f32-quantize8-none.brick f32_17x11x9.raw 17,11,9 f32 --quantize 8 --codec none --brick 8  # codec none: the invalid quantised file's base
 # The spec's §15 file is written by the library (no converter metadata), see golden_test.cpp.
-conv "$c12" v1.2-f32-quantize8-none.brick f32_17x11x9.raw 17,11,9 f32 --quantize 8 --codec none --brick 8
