@@ -6,7 +6,7 @@
 add_library(brickfmt_fuzz_support INTERFACE)
 target_include_directories(brickfmt_fuzz_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${XXHASH_INCLUDE_DIRS})
-target_link_libraries(brickfmt_fuzz_support INTERFACE brickfmt)
+target_link_libraries(brickfmt_fuzz_support INTERFACE brickfmt TBB::tbb)
 
 # LIBS: what else the target links (an importer target: brick_importers, which needs the
 # fuzz build configured with -DBRICKFMT_BUILD_TOOLS=ON).

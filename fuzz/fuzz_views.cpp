@@ -2,6 +2,8 @@
 // BrickCache with evictions, RebrickedView over each stored sub-brick table and one
 // shape without a table (records, generated bricks, exact records), BrickFileSource
 // slabs of level 0, and the renderer's BrickSource and BrickPool.
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 
 #include "brickfmt/brick_source.hpp"
@@ -63,7 +65,17 @@ void render_side(const Reader& r) {
 }
 }  // namespace
 
+int fuzz_one(const std::uint8_t* data, std::size_t size);
+
+// One thread: BrickPool::page_in's parallel_for runs in this thread, so that waiting for
+// TBB's workers on a busy machine is not mistaken for a hang (concurrency is the
+// ThreadSanitizer stress test's subject, tests/unit/concurrency_stress_test.cpp).
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static tbb::task_arena one_thread(1);
+  return one_thread.execute([&] { return fuzz_one(data, size); });
+}
+
+int fuzz_one(const std::uint8_t* data, std::size_t size) {
   std::vector<std::byte> bytes(size);
   if (size) std::memcpy(bytes.data(), data, size);
   if (!brickfmt_fuzz::repair_all_checksums(bytes)) return 0;

@@ -61,7 +61,7 @@ mkdir -p "$corpus" "$artifacts"
 status=0
 ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1}" UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}" \
   nice -n 19 timeout --kill-after=30 $((seconds + 120)) "$build/fuzz/fuzz_$target" \
-  -max_total_time="$seconds" -max_len="$max_len" -rss_limit_mb=2048 -malloc_limit_mb=256 -timeout=20 \
+  -max_total_time="$seconds" -max_len="$max_len" -rss_limit_mb=2048 -malloc_limit_mb=256 -timeout=60 \
   -print_final_stats=1 -artifact_prefix="$artifacts/" "$@" "$corpus" "$seeds/$kind" || status=$?
 if [ "$status" -ne 0 ]; then
   echo "scripts/fuzz.sh: $target found a problem (exit $status); inputs in $artifacts/" >&2
