@@ -67,10 +67,12 @@ int run_verify(const InspectRequest& q, const brickfmt::Reader& r) {
   } else {
     print_problems(res.problems);
     std::printf("%s: %s: index ok, %llu bricks, %llu stored bytes checked, %zu problem(s)\n", q.path.c_str(),
-                res.problems.empty() ? "OK" : "DAMAGED", (unsigned long long)res.bricks,
-                (unsigned long long)res.checked_bytes, res.problems.size());
+                res.problems.empty() ? "OK"
+                : res.unreadable     ? "UNREADABLE"
+                                     : "DAMAGED",
+                (unsigned long long)res.bricks, (unsigned long long)res.checked_bytes, res.problems.size());
   }
-  return res.problems.empty() ? kExitOk : kExitCorrupt;
+  return res.problems.empty() ? kExitOk : res.unreadable ? kExitIo : kExitCorrupt;
 }
 
 void print_check_levels(const InspectRequest& q, const char* filter, const CheckLevelsResult& res) {
