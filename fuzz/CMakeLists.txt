@@ -3,10 +3,11 @@
 # (scripts/fuzz.sh configures build-fuzz). A line names the target, the seed kind
 # fuzz_seeds writes for it (make_seeds.cpp) and the largest input libFuzzer makes;
 # scripts/fuzz.sh reads these lines (--list prints the names).
+# The targets call internals (the index decoder, each codec), so they link the static
+# brickfmt_internal, whose include path holds libbrickfmt/src (docs/ARCHITECTURE.md).
 add_library(brickfmt_fuzz_support INTERFACE)
-target_include_directories(brickfmt_fuzz_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}
-  ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${XXHASH_INCLUDE_DIRS})
-target_link_libraries(brickfmt_fuzz_support INTERFACE brickfmt TBB::tbb)
+target_include_directories(brickfmt_fuzz_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(brickfmt_fuzz_support INTERFACE brickfmt_internal TBB::tbb)
 
 # LIBS: what else the target links (an importer target: brick_importers, which needs the
 # fuzz build configured with -DBRICKFMT_BUILD_TOOLS=ON).

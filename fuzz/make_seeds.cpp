@@ -102,8 +102,7 @@ std::vector<Recipe> recipes() {
   for (const char* codec : {"none", "lz4", "lz4hc:9", "zstd:3", "zstd:-3", "bzip2:9"}) {
     for (ShuffleMode sh : {ShuffleMode::kAuto, ShuffleMode::kOn, ShuffleMode::kOff}) {
       Recipe r = base();
-      r.opt.codec = *parse_codec_spec(codec);
-      r.opt.shuffle = sh;
+      r.opt.chain = make_codec_chain(*parse_codec_spec(codec), sh);
       all.push_back(r);
     }
   }
@@ -128,7 +127,7 @@ std::vector<Recipe> recipes() {
   }
   for (int f = 1; f <= 5; ++f) {
     Recipe r = base();
-    r.opt.filter = static_cast<DownsampleFilter>(f);
+    r.opt.downsample = static_cast<DownsampleFilter>(f);
     all.push_back(r);
   }
   {
@@ -153,15 +152,13 @@ std::vector<Recipe> recipes() {
       Recipe z = base();
       z.type = t;
       z.kind = kind;
-      z.opt.codec = *parse_codec_spec("zfp:accuracy=1e-2");
+      z.opt.chain = make_codec_chain(*parse_codec_spec("zfp:accuracy=1e-2"), z.opt.chain.shuffle());
       all.push_back(z);
       for (std::uint32_t bits : {8u, 16u}) {
         Recipe q = base();
         q.type = t;
         q.kind = kind;
-        q.opt.quantize_bits = bits;
-        q.opt.codec = *parse_codec_spec(bits == 8 ? "zstd:1" : "lz4");
-        q.opt.shuffle = ShuffleMode::kOn;
+        q.opt.chain = make_codec_chain(*parse_codec_spec(bits == 8 ? "zstd:1" : "lz4"), ShuffleMode::kOn, bits);
         all.push_back(q);
       }
     }

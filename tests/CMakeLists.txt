@@ -34,9 +34,6 @@ target_link_libraries(brickfmt_tests PRIVATE brick_render brick_bench_core brick
 target_include_directories(brickfmt_tests PRIVATE ${XXHASH_INCLUDE_DIRS} ${ZFP_INCLUDE_DIR}
                            ${CMAKE_CURRENT_SOURCE_DIR}/support ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(brickfmt_tests PRIVATE ${BRICKFMT_WARNINGS})
-# The golden files (tests/golden) and the spec they are checked against.
-target_compile_definitions(brickfmt_tests PRIVATE BRICKFMT_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
-                                                  BRICKFMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(brickfmt_tests DISCOVERY_TIMEOUT 60)
 
 file(GLOB BRICKFMT_INTERNAL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cpp)
@@ -44,6 +41,10 @@ add_executable(brickfmt_internal_tests ${BRICKFMT_INTERNAL_TESTS})
 target_link_libraries(brickfmt_internal_tests PRIVATE brickfmt_internal GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
 target_include_directories(brickfmt_internal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_options(brickfmt_internal_tests PRIVATE ${BRICKFMT_WARNINGS})
+# The golden files (tests/golden, internal/golden_test.cpp: damaged copies re-checksummed
+# with the library's own hash) and the spec they are checked against.
+target_compile_definitions(brickfmt_internal_tests PRIVATE BRICKFMT_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
+                                                           BRICKFMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(brickfmt_internal_tests DISCOVERY_TIMEOUT 60)
 
 # The installed package works for a separate project (find_package + link).

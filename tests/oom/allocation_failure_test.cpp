@@ -82,8 +82,7 @@ class AllocationFailure : public ::testing::Test {
     MemorySource src(d, data_);
     BuildOptions o;
     o.brick_inner = {32, 32, 32};
-    o.codec = *parse_codec_spec("zstd:1");
-    o.shuffle = ShuffleMode::kOn;
+    o.chain = make_codec_chain(*parse_codec_spec("zstd:1"), ShuffleMode::kOn);
     path_ = tmp_.file("f.brick");
     ASSERT_TRUE(build_file(src, o, path_).is_ok());
     auto r = Reader::open(path_);

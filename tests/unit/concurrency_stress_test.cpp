@@ -82,7 +82,7 @@ class StressTest : public ::testing::Test {
     BuildOptions o;
     o.brick_inner = {16, 16, 16};
     o.ghost = 2;
-    o.codec = *parse_codec_spec("zstd:1");
+    o.chain.codec = *parse_codec_spec("zstd:1");
     o.sub_brick_stats = {{{8, 8, 8}, 1}};
     o.threads = 2;
     path_ = tmp_.file("stress.brick");
@@ -269,7 +269,7 @@ TEST_F(StressTest, BuilderWithEightThreadsWritesTheSameBytes) {
     MemorySource src(d, level0);
     BuildOptions o;
     o.brick_inner = {16, 8, 16};
-    o.codec = *parse_codec_spec("lz4");
+    o.chain.codec = *parse_codec_spec("lz4");
     o.threads = threads;
     o.memory_budget = estimate_build_memory(d, o) + (256u << 10);  // the stager spills almost everything
     auto r = build_file(src, o, tmp_.file(name));

@@ -1,3 +1,4 @@
+#include "brickfmt/status.hpp"
 #include "brickfmt/types.hpp"
 
 namespace brickfmt {
@@ -53,6 +54,28 @@ const std::string* find_metadata(const Metadata& m, std::string_view key) {
     if (kv.first == key) return &kv.second;
   }
   return nullptr;
+}
+
+const char* error_code_name(ErrorCode code) {
+  switch (code) {
+    case ErrorCode::kOk:
+      return "ok";
+    case ErrorCode::kInvalidArgument:
+      return "invalid argument";
+    case ErrorCode::kIo:
+      return "I/O error";
+    case ErrorCode::kCorrupt:
+      return "corrupt data";
+    case ErrorCode::kUnsupported:
+      return "unsupported";
+    case ErrorCode::kOutOfMemory:
+      return "out of memory";
+    case ErrorCode::kCancelled:
+      return "cancelled";
+    case ErrorCode::kInternal:
+      return "internal error";
+  }
+  return "unknown error";
 }
 
 }  // namespace brickfmt

@@ -186,7 +186,7 @@ Bytes build_spec_tiny_file(const std::string& path) {
   BuildOptions o;
   o.brick_inner = {2, 2, 1};
   o.ghost = 0;
-  o.codec = CodecSpec{CodecId::kNone, 0};
+  o.chain.codec = CodecSpec{CodecId::kNone, 0};
   o.layout = Layout::kScanline;
   o.threads = 1;
   EXPECT_TRUE(build_file(src, o, path).is_ok());
