@@ -1,5 +1,5 @@
-#include "brickfmt/status.hpp"
 #include "brickfmt/types.hpp"
+#include "brickfmt/status.hpp"
 
 namespace brickfmt {
 namespace {
