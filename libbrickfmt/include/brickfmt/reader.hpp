@@ -55,7 +55,10 @@ class Reader {
   Status read_brick(std::size_t k, const Vec3u& pos, std::span<std::byte> out, bool with_ghosts) const;
   // The stored bytes of a brick exactly as on disk (empty for constant bricks).
   Status read_stored_bytes(std::size_t k, const Vec3u& pos, std::vector<std::byte>* out) const;
-  // Reads the voxels of `box` (inside level k) into `out` (box.voxels() × voxel bytes).
+  // Reads the voxels of `box` (inside level k) into `out` (box.voxels() × voxel bytes),
+  // decoding the bricks it touches in parallel (brickfmt/box_reader.hpp has steps and a
+  // thread count). Errors: kInvalidArgument (level, an empty box or one reaching outside
+  // the level, buffer size), kIo, kCorrupt.
   Status read_box(std::size_t k, const Box& box, std::span<std::byte> out) const;
 
  private:

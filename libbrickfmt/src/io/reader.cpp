@@ -2,6 +2,8 @@
 
 #include <cstring>
 
+#include "brickfmt/box_reader.hpp"
+
 #include "codec/checksum.hpp"
 #include "codec/payload.hpp"
 #include "format/index_codec.hpp"
@@ -162,46 +164,13 @@ Status Reader::read_brick(std::size_t k, const Vec3u& pos, std::span<std::byte> 
 
 Status Reader::read_box(std::size_t k, const Box& box, std::span<std::byte> out) const {
   if (k >= level_count()) return invalid_argument("level " + std::to_string(k) + " does not exist");
-  const FileDescription& d = description();
-  const LevelGeometry& lv = level(k);
   for (int a = 0; a < 3; ++a) {
-    if (box.lo[a] >= box.hi[a] || box.hi[a] > lv.dims[a]) {
+    if (box.lo[a] >= box.hi[a] || box.hi[a] > level(k).dims[a]) {
       return invalid_argument("box is empty or reaches outside level " + std::to_string(k));
     }
   }
-  const std::size_t vb = d.volume.voxel_bytes();
-  const Vec3u ext = box.extent();
-  if (out.size() != product(ext) * vb) return invalid_argument("buffer size does not match the box");
-  std::vector<std::byte> buf;
-  const Vec3u& bi = d.brick_inner;
-  for (std::uint64_t bz = box.lo[2] / bi[2]; bz <= (box.hi[2] - 1) / bi[2]; ++bz) {
-    for (std::uint64_t by = box.lo[1] / bi[1]; by <= (box.hi[1] - 1) / bi[1]; ++by) {
-      for (std::uint64_t bx = box.lo[0] / bi[0]; bx <= (box.hi[0] - 1) / bi[0]; ++bx) {
-        const Vec3u pos{bx, by, bz};
-        const Box inner = brick_inner_box(lv.dims, bi, pos);
-        buf.resize(brick_bytes(k, pos, false));
-        BRICKFMT_RETURN_IF_ERROR(read_brick(k, pos, buf, false));
-        const Vec3u id = inner.extent();
-        Box part;
-        for (int a = 0; a < 3; ++a) {
-          part.lo[a] = std::max(box.lo[a], inner.lo[a]);
-          part.hi[a] = std::min(box.hi[a], inner.hi[a]);
-        }
-        const std::uint64_t run = (part.hi[0] - part.lo[0]) * vb;
-        for (std::uint64_t z = part.lo[2]; z < part.hi[2]; ++z) {
-          for (std::uint64_t y = part.lo[1]; y < part.hi[1]; ++y) {
-            const std::byte* src =
-                buf.data() +
-                (((z - inner.lo[2]) * id[1] + (y - inner.lo[1])) * id[0] + (part.lo[0] - inner.lo[0])) * vb;
-            std::byte* dst =
-                out.data() + (((z - box.lo[2]) * ext[1] + (y - box.lo[1])) * ext[0] + (part.lo[0] - box.lo[0])) * vb;
-            std::memcpy(dst, src, run);
-          }
-        }
-      }
-    }
-  }
-  return Status::ok();
+  // Decoded in parallel over the bricks the box touches (box_reader.cpp).
+  return read_strided_box(*this, k, StridedBox{box.lo, box.extent(), {1, 1, 1}}, out);
 }
 
 }  // namespace brickfmt
