@@ -13,6 +13,7 @@ endif()
 option(BRICKFMT_BUILD_TESTS "Build the tests" ON)
 option(BRICKFMT_BUILD_BENCH "Build the benchmarks" ON)
 option(BRICKFMT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(BRICKFMT_BUILD_PYTHON "Build the brickfmt Python module (when python3-dev and pybind11-dev are found)" ON)
 
 if(BRICKFMT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -47,6 +48,9 @@ if(BRICKFMT_BUILD_TESTS)
 endif()
 if(BRICKFMT_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(BRICKFMT_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # Exported package: find_package(brickfmt) + target_link_libraries(x brickfmt::brickfmt).

@@ -14,6 +14,8 @@ packages=(
   netcdf-bin hdf5-tools openimageio-tools              # their own tools (ncgen, h5import, oiiotool), for the tests
   fonts-dejavu-core                                    # the font brick-bench labels its charts with
   libgdcm-dev libgdcm-tools python3-pydicom dcmtk   # DICOM importer; gdcmconv/gdcmraw, dcmdrle and pydicom's real DICOM files, for the tests
+  python3-dev pybind11-dev python3-numpy python3-pytest   # the Python module (python/) and its tests
+  python3-dask python3-zarr python3-h5py                  # to_dask(), and the array-likes convert() is tested on
 )
 
 missing=()
