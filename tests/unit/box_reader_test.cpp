@@ -75,7 +75,7 @@ struct Fixture {
 
 // 37×29×23 (prime-ish, edge bricks of every size), 2 components, 8³ bricks, ghost 1;
 // the slab z < 9 is constant so that the bricks of z row 0 (ghosts included) are constant.
-Fixture make_fixture(const TempDir& tmp, std::uint32_t ghost = 1) {
+Fixture make_fixture(const TempDir& tmp, std::uint32_t ghost = 1, ShuffleMode shuffle = ShuffleMode::kOn) {
   Fixture f;
   f.desc.dims = {37, 29, 23};
   f.desc.type = VoxelType::kU16;
@@ -89,6 +89,7 @@ Fixture make_fixture(const TempDir& tmp, std::uint32_t ghost = 1) {
   BuildOptions opt;
   opt.brick_inner = {8, 8, 8};
   opt.ghost = ghost;
+  opt.shuffle = shuffle;
   opt.codec = *parse_codec_spec("zstd:1");
   const std::string path = tmp.file("box.brick");
   EXPECT_TRUE(build_file(src, opt, path));
@@ -116,9 +117,12 @@ std::vector<std::uint16_t> read(const Reader& r, const StridedBox& b, unsigned t
   return testing::from_bytes<std::uint16_t>(out);
 }
 
-TEST(BoxReader, RandomBoxesAndStepsEqualTheSource) {
+class BoxReaderShuffle : public ::testing::TestWithParam<ShuffleMode> {};
+INSTANTIATE_TEST_SUITE_P(ShuffledOrNot, BoxReaderShuffle, ::testing::Values(ShuffleMode::kOn, ShuffleMode::kOff));
+
+TEST_P(BoxReaderShuffle, RandomBoxesAndStepsEqualTheSource) {
   TempDir tmp;
-  const Fixture f = make_fixture(tmp);
+  const Fixture f = make_fixture(tmp, 1, GetParam());
   auto r = Reader::open(make_memory_file(f.bytes));
   ASSERT_TRUE(r);
   BrickCache cache(*r, 64 << 20, CachePolicy::kLru);
@@ -147,6 +151,52 @@ TEST(BoxReader, RandomBoxesAndStepsEqualTheSource) {
   std::vector<std::byte> whole(f.values.size() * 2);
   ASSERT_TRUE(r->read_box(0, Box{{0, 0, 0}, f.desc.dims}, whole));
   EXPECT_EQ(testing::from_bytes<std::uint16_t>(whole), f.values);
+  // Every non-constant brick has the filter bit this run asked for (both paths are covered).
+  for (const BrickRecord& rec : r->bricks(0)) {
+    if (!rec.is_constant()) {
+      EXPECT_EQ((rec.filters & kFilterShuffle) != 0, GetParam() == ShuffleMode::kOn);
+    }
+  }
+}
+
+// Eight-byte scalars, three components: the unshuffle of 24-byte voxels, row runs and steps.
+TEST(BoxReader, ShuffledWideVoxels) {
+  TempDir tmp;
+  VolumeDesc desc;
+  desc.dims = {19, 11, 13};
+  desc.type = VoxelType::kF64;
+  desc.components = 3;
+  std::vector<double> v(product(desc.dims) * 3);
+  std::mt19937_64 rng(3);
+  for (double& x : v) x = std::ldexp(static_cast<double>(rng() % 100000), static_cast<int>(rng() % 40) - 20);
+  testing::MemorySource src(desc, testing::to_bytes(v));
+  BuildOptions opt;
+  opt.brick_inner = {4, 8, 4};
+  opt.shuffle = ShuffleMode::kOn;
+  ASSERT_TRUE(build_file(src, opt, tmp.file("w.brick")));
+  auto r = Reader::open(tmp.file("w.brick"));
+  ASSERT_TRUE(r);
+  for (int trial = 0; trial < 100; ++trial) {
+    StridedBox b;
+    for (int a = 0; a < 3; ++a) {
+      const std::uint64_t n = desc.dims[a];
+      b.step[a] = 1 + rng() % 4;
+      b.lo[a] = rng() % n;
+      b.count[a] = 1 + rng() % ((n - 1 - b.lo[a]) / b.step[a] + 1);
+    }
+    std::vector<std::byte> out(b.voxels() * 24);
+    ASSERT_TRUE(read_strided_box(*r, 0, b, out));
+    const auto got = testing::from_bytes<double>(out);
+    std::size_t i = 0;
+    for (std::uint64_t z = 0; z < b.count[2]; ++z)
+      for (std::uint64_t y = 0; y < b.count[1]; ++y)
+        for (std::uint64_t x = 0; x < b.count[0]; ++x)
+          for (int c = 0; c < 3; ++c) {
+            const std::uint64_t vx = b.lo[0] + x * b.step[0], vy = b.lo[1] + y * b.step[1],
+                                vz = b.lo[2] + z * b.step[2];
+            ASSERT_EQ(got[i++], v[((vz * desc.dims[1] + vy) * desc.dims[0] + vx) * 3 + c]) << "trial " << trial;
+          }
+  }
 }
 
 TEST(BoxReader, CoarseLevelsEqualReadBrick) {

@@ -44,5 +44,12 @@ Status decompress(CodecId id, std::span<const std::byte> in, std::span<std::byte
 void shuffle_bytes(std::span<const std::byte> in, std::span<std::byte> out, std::size_t elem_size);
 // The exact inverse of shuffle_bytes for the same elem_size and size.
 void unshuffle_bytes(std::span<const std::byte> in, std::span<std::byte> out, std::size_t elem_size);
+// Rows of unshuffle_bytes' result without the rest: for r < rows, the `count` elements
+// from element first + r × src_stride of a shuffled buffer of n elements of elem_size
+// bytes (byte plane b at in + b × n) go to out + r × out_stride bytes. A box reader
+// unshuffles the rows it needs straight into place instead of a whole brick into
+// scratch. Precondition: every row lies inside the n elements.
+void unshuffle_rows(const std::byte* in, std::size_t n, std::size_t elem_size, std::size_t first, std::size_t count,
+                    std::size_t rows, std::size_t src_stride, std::byte* out, std::size_t out_stride);
 
 }  // namespace brickfmt::detail

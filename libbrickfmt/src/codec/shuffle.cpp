@@ -25,10 +25,12 @@ void shuffle_scalar(const u8* in, u8* out, std::size_t n, std::size_t elem, std:
     for (std::size_t i = first; i < n; ++i) plane[i] = in[i * elem + b];
   }
 }
-void unshuffle_scalar(const u8* in, u8* out, std::size_t n, std::size_t elem, std::size_t first) {
+// Elements [first, count) of an unshuffle whose byte planes are `stride` bytes apart.
+void unshuffle_scalar(const u8* in, u8* out, std::size_t stride, std::size_t count, std::size_t elem,
+                      std::size_t first) {
   for (std::size_t b = 0; b < elem; ++b) {
-    const u8* plane = in + b * n;
-    for (std::size_t i = first; i < n; ++i) out[i * elem + b] = plane[i];
+    const u8* plane = in + b * stride;
+    for (std::size_t i = first; i < count; ++i) out[i * elem + b] = plane[i];
   }
 }
 
@@ -44,7 +46,8 @@ inline void split(__m128i x, __m128i y, __m128i& even, __m128i& odd) {
   odd = _mm_packus_epi16(_mm_srli_epi16(x, 8), _mm_srli_epi16(y, 8));
 }
 
-// Each kernel handles 16 elements per step and returns how many elements it did.
+// Each kernel handles 16 elements per step and returns how many elements it did
+// (unshuffle: `count` elements whose byte planes are n bytes apart).
 std::size_t shuffle2_sse2(const u8* in, u8* out, std::size_t n) {
   std::size_t i = 0;
   for (; i + 16 <= n; i += 16) {
@@ -92,18 +95,18 @@ std::size_t shuffle8_sse2(const u8* in, u8* out, std::size_t n) {
   return i;
 }
 
-std::size_t unshuffle2_sse2(const u8* in, u8* out, std::size_t n) {
+std::size_t unshuffle2_sse2(const u8* in, u8* out, std::size_t n, std::size_t count) {
   std::size_t i = 0;
-  for (; i + 16 <= n; i += 16) {
+  for (; i + 16 <= count; i += 16) {
     const __m128i b0 = load(in + i), b1 = load(in + n + i);
     store(out + 2 * i, _mm_unpacklo_epi8(b0, b1));
     store(out + 2 * i + 16, _mm_unpackhi_epi8(b0, b1));
   }
   return i;
 }
-std::size_t unshuffle4_sse2(const u8* in, u8* out, std::size_t n) {
+std::size_t unshuffle4_sse2(const u8* in, u8* out, std::size_t n, std::size_t count) {
   std::size_t i = 0;
-  for (; i + 16 <= n; i += 16) {
+  for (; i + 16 <= count; i += 16) {
     const __m128i b0 = load(in + i), b1 = load(in + n + i);
     const __m128i b2 = load(in + 2 * n + i), b3 = load(in + 3 * n + i);
     const __m128i lo01 = _mm_unpacklo_epi8(b0, b1), hi01 = _mm_unpackhi_epi8(b0, b1);
@@ -116,9 +119,9 @@ std::size_t unshuffle4_sse2(const u8* in, u8* out, std::size_t n) {
   }
   return i;
 }
-std::size_t unshuffle8_sse2(const u8* in, u8* out, std::size_t n) {
+std::size_t unshuffle8_sse2(const u8* in, u8* out, std::size_t n, std::size_t count) {
   std::size_t i = 0;
-  for (; i + 16 <= n; i += 16) {
+  for (; i + 16 <= count; i += 16) {
     __m128i b[8];
     for (int k = 0; k < 8; ++k) b[k] = load(in + k * n + i);
     // Pairs of byte planes → 16-bit lanes → 32-bit lanes → whole 8-byte elements.
@@ -175,15 +178,28 @@ void unshuffle_bytes(std::span<const std::byte> in, std::span<std::byte> out, st
     return;
   }
   const std::size_t n = in.size() / elem_size;
-  std::size_t done = 0;
-#ifdef BRICKFMT_SHUFFLE_SSE2
-  if (elem_size == 2) done = unshuffle2_sse2(src, dst, n);
-  if (elem_size == 4) done = unshuffle4_sse2(src, dst, n);
-  if (elem_size == 8) done = unshuffle8_sse2(src, dst, n);
-#endif
-  unshuffle_scalar(src, dst, n, elem_size, done);
+  unshuffle_rows(in.data(), n, elem_size, 0, n, 1, 0, out.data(), 0);
   const std::size_t body = n * elem_size;
   if (body != in.size()) std::memcpy(dst + body, src + body, in.size() - body);
+}
+
+void unshuffle_rows(const std::byte* in, std::size_t n, std::size_t elem_size, std::size_t first, std::size_t count,
+                    std::size_t rows, std::size_t src_stride, std::byte* out, std::size_t out_stride) {
+  for (std::size_t r = 0; r < rows; ++r) {
+    const u8* src = reinterpret_cast<const u8*>(in) + first + r * src_stride;
+    u8* dst = reinterpret_cast<u8*>(out) + r * out_stride;
+    if (elem_size <= 1) {
+      std::memcpy(dst, src, count);
+      continue;
+    }
+    std::size_t done = 0;
+#ifdef BRICKFMT_SHUFFLE_SSE2
+    if (elem_size == 2) done = unshuffle2_sse2(src, dst, n, count);
+    if (elem_size == 4) done = unshuffle4_sse2(src, dst, n, count);
+    if (elem_size == 8) done = unshuffle8_sse2(src, dst, n, count);
+#endif
+    unshuffle_scalar(src, dst, n, count, elem_size, done);
+  }
 }
 
 }  // namespace brickfmt::detail

@@ -11,17 +11,22 @@
 #include <mutex>
 #include <vector>
 
+#include "codec/codec.hpp"
+
 namespace brickfmt {
 namespace {
 
 // A decoded brick as the box copy sees it: level voxel v (inside the brick's
-// stored box and the level) sits at data + ((v.z − o.z)·d.y + (v.y − o.y))·d.x + (v.x − o.x).
-// A constant brick is one voxel (`constant`), with no decode behind it.
+// stored box and the level) is voxel ((v.z − o.z)·d.y + (v.y − o.y))·d.x + (v.x − o.x)
+// of `data`. A constant brick is one voxel (`constant`), with no decode behind it.
+// With `shuffle_elem` > 1, `data` is still byte-shuffled by that scalar size (the
+// rows the box needs are unshuffled straight into it: one pass less per brick).
 struct BrickPixels {
-  const std::byte* data = nullptr;
+  std::span<const std::byte> data;
   Vec3u dims{0, 0, 0};
   Vec3i origin{0, 0, 0};
   bool constant = false;
+  std::size_t shuffle_elem = 0;
 };
 
 // Along one axis: brick `brick` holds the output indices [i0, i1).
@@ -123,23 +128,34 @@ class StoredBricks {
 
   Status fetch(std::size_t k, const Vec3u& pos, std::vector<std::byte>& scratch, BrickPixels* px) const {
     const BrickRecord& rec = r_.brick(k, pos);
+    const VolumeDesc& v = r_.description().volume;
     const Box inner = brick_inner_box(r_.level(k).dims, this->inner(), pos);
     for (int a = 0; a < 3; ++a) px->origin[a] = static_cast<std::int64_t>(inner.lo[a]) - std::int64_t(ghost());
     px->dims = r_.brick_dims(k, pos, true);
-    if (rec.is_constant()) {
-      const VolumeDesc& v = r_.description().volume;
+    px->constant = rec.is_constant();
+    px->shuffle_elem = 0;
+    if (px->constant) {
       const std::size_t scalar = voxel_type_size(v.type);
       scratch.resize(v.voxel_bytes());
       for (std::uint32_t c = 0; c < v.components; ++c)
         std::memcpy(scratch.data() + c * scalar, rec.min[c].bytes.data(), scalar);
-      px->data = scratch.data();
-      px->constant = true;
+      px->data = scratch;
       return Status::ok();
     }
     scratch.resize(r_.brick_bytes(k, pos, true));
-    BRICKFMT_RETURN_IF_ERROR(r_.read_brick(k, pos, scratch, true));
-    px->data = scratch.data();
-    px->constant = false;
+    px->data = scratch;
+    if (rec.codec == CodecId::kZfp || (rec.filters & ~kFilterShuffle) != 0) {
+      return r_.read_brick(k, pos, scratch, true);  // lossy transforms: the reader decodes them
+    }
+    // A lossless codec, maybe shuffled: decompress here and leave the unshuffle to the copy.
+    thread_local std::vector<std::byte> stored;
+    BRICKFMT_RETURN_IF_ERROR(r_.read_stored_bytes(k, pos, &stored));  // checks the checksum
+    if (Status s = detail::decompress(rec.codec, stored, scratch); !s) {
+      return s.with_context("level " + std::to_string(k) + " brick (" + std::to_string(pos[0]) + "," +
+                            std::to_string(pos[1]) + "," + std::to_string(pos[2]) + ") at offset " +
+                            std::to_string(rec.offset) + ": ");
+    }
+    if (rec.filters & kFilterShuffle) px->shuffle_elem = voxel_type_size(v.type);
     return Status::ok();
   }
 
@@ -170,8 +186,7 @@ class ViewBricks {
     px->dims = inner.extent();
     scratch.resize(v_.brick_bytes(k, pos, false));
     BRICKFMT_RETURN_IF_ERROR(v_.read_brick(k, pos, scratch, false));
-    px->data = scratch.data();
-    px->constant = false;
+    px->data = scratch;
     return Status::ok();
   }
 
@@ -243,20 +258,32 @@ Status read_box_from(const Bricks& src, std::size_t k, const StridedBox& box, st
     }
     const std::uint64_t run_x = sx.i1 - sx.i0;
     const std::int64_t x0 = static_cast<std::int64_t>(box.lo[0] + sx.i0 * box.step[0]) - px.origin[0];
+    const std::int64_t y0 = static_cast<std::int64_t>(box.lo[1] + sy.i0 * box.step[1]) - px.origin[1];
+    const std::size_t elem = px.shuffle_elem;
+    const std::size_t per_voxel = elem > 1 ? vb / elem : 0;  // scalars per voxel (shuffled data)
+    const std::uint64_t row_voxels = px.dims[0];
     for (std::uint64_t iz = sz.i0; iz < sz.i1; ++iz) {
       const std::int64_t z = static_cast<std::int64_t>(box.lo[2] + iz * box.step[2]) - px.origin[2];
-      for (std::uint64_t iy = sy.i0; iy < sy.i1; ++iy) {
-        const std::int64_t y = static_cast<std::int64_t>(box.lo[1] + iy * box.step[1]) - px.origin[1];
-        std::byte* dst = out.data() + ((iz * c[1] + iy) * c[0] + sx.i0) * vb;
+      std::byte* plane = out.data() + ((iz * c[1] + sy.i0) * c[0] + sx.i0) * vb;
+      const std::uint64_t first = (std::uint64_t(z) * px.dims[1] + std::uint64_t(y0)) * row_voxels + std::uint64_t(x0);
+      const std::uint64_t rows = sy.i1 - sy.i0;
+      if (elem > 1 && box.step[0] == 1) {  // the plane's rows in one call
+        detail::unshuffle_rows(px.data.data(), px.data.size() / elem, elem, first * per_voxel, run_x * per_voxel, rows,
+                               box.step[1] * row_voxels * per_voxel, plane, c[0] * vb);
+        continue;
+      }
+      for (std::uint64_t r = 0; r < rows; ++r) {
+        std::byte* dst = plane + r * c[0] * vb;
+        const std::uint64_t v = first + r * box.step[1] * row_voxels;
         if (px.constant) {
-          fill(dst, px.data, run_x);
-          continue;
-        }
-        const std::byte* row = px.data + ((std::uint64_t(z) * px.dims[1] + std::uint64_t(y)) * px.dims[0]) * vb;
-        if (box.step[0] == 1) {
-          std::memcpy(dst, row + std::uint64_t(x0) * vb, run_x * vb);
+          fill(dst, px.data.data(), run_x);
+        } else if (elem > 1) {  // every step-th voxel: its scalars are a run each
+          detail::unshuffle_rows(px.data.data(), px.data.size() / elem, elem, v * per_voxel, per_voxel, run_x,
+                                 box.step[0] * per_voxel, dst, vb);
+        } else if (box.step[0] == 1) {
+          std::memcpy(dst, px.data.data() + v * vb, run_x * vb);
         } else {
-          gather(dst, row + std::uint64_t(x0) * vb, run_x, box.step[0]);
+          gather(dst, px.data.data() + v * vb, run_x, box.step[0]);
         }
       }
     }
