@@ -47,16 +47,12 @@ foreach(f IN LISTS BRICKFMT_PY_FILES)
 endforeach()
 add_custom_target(brickfmt_python ALL DEPENDS ${copied} _brickfmt _importers)
 
-# Installed where that interpreter looks: /usr/local/lib/python3.X/dist-packages for
-# Debian's python3 under the default prefix; elsewhere lib/python3.X/site-packages
-# under the prefix, found with PYTHONPATH=<prefix>/lib/python3.X/site-packages.
-set(py_xy "python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}")
-if(CMAKE_INSTALL_PREFIX STREQUAL "/usr/local" AND EXISTS /etc/debian_version)
-  set(py_default_dir "lib/${py_xy}/dist-packages")
-else()
-  set(py_default_dir "lib/${py_xy}/site-packages")
-endif()
-set(BRICKFMT_PYTHON_INSTALL_DIR "${py_default_dir}" CACHE STRING "Where `cmake --install` puts the brickfmt package (relative to the prefix)")
+# Installed where that interpreter looks: Debian's python3 searches
+# /usr/local/lib/python3.X/dist-packages, so the default prefix needs nothing more; under
+# another prefix P: PYTHONPATH=P/lib/python3.X/dist-packages (the path is relative to
+# the prefix, also for `cmake --install --prefix P`).
+set(BRICKFMT_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+    CACHE STRING "Where `cmake --install` puts the brickfmt package (relative to the prefix)")
 file(RELATIVE_PATH rpath_up "/${BRICKFMT_PYTHON_INSTALL_DIR}/brickfmt" "/${CMAKE_INSTALL_LIBDIR}")
 set_target_properties(_brickfmt _importers PROPERTIES INSTALL_RPATH "$ORIGIN/${rpath_up}")
 install(TARGETS _brickfmt _importers LIBRARY DESTINATION ${BRICKFMT_PYTHON_INSTALL_DIR}/brickfmt)

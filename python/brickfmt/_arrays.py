@@ -92,6 +92,35 @@ class ArrayLevel:
         return self._reader.read_brick(self.index, zyx(_position(pos, self.brick_grid)), bool(ghosts))
 
 
+class Pyramid:
+    """What a file and a rebricked view share: a tuple `levels` of ArrayLevels,
+    level 0 standing for the whole (shape, slicing, np.asarray)."""
+
+    @property
+    def shape(self):
+        return self.levels[0].shape
+
+    @property
+    def ndim(self):
+        return self.levels[0].ndim
+
+    def level(self, k):
+        return self.levels[k]
+
+    def __getitem__(self, key):
+        return self.levels[0][key]
+
+    def __array__(self, dtype=None, copy=None):
+        return self.levels[0].__array__(dtype)
+
+    def __len__(self):
+        return self.shape[0]
+
+    def brick(self, k, pos, ghosts=True):
+        """Brick `pos` ((z, y, x) in level k's brick grid) with its ghost shell, or only its inner box."""
+        return self.levels[k].brick(pos, ghosts)
+
+
 def _position(pos, grid):
     pos = tuple(int(p) for p in pos)
     if len(pos) != 3:

@@ -80,7 +80,7 @@ def _level_of(file, index):
     return file.level(index)
 
 
-class File:
+class File(_arrays.Pyramid):
     """An open .brick file. ``f[...]`` slices level 0; ``f.level(k)[...]`` (or
     ``f.levels[k]``) any level. Use as a context manager, or call ``close()``."""
 
@@ -96,14 +96,6 @@ class File:
         if self._reader is None:
             raise ValueError(f"I/O operation on a closed brickfmt file ({self.path})")
         return self._reader
-
-    @property
-    def shape(self):
-        return self.levels[0].shape
-
-    @property
-    def ndim(self):
-        return self.levels[0].ndim
 
     @property
     def dtype(self):
@@ -164,23 +156,7 @@ class File:
         """The small-brick shapes whose min/max the file stores: ((z, y, x), ghost) each."""
         return tuple((zyx(inner), g) for inner, g in self._description["sub_brick_stats"])
 
-    def level(self, k):
-        return self.levels[k]
-
-    # ---- voxels ----------------------------------------------------------------
-    def __getitem__(self, key):
-        return self.levels[0][key]
-
-    def __array__(self, dtype=None, copy=None):
-        return self.levels[0].__array__(dtype)
-
-    def __len__(self):
-        return self.shape[0]
-
-    def brick(self, k, pos, ghosts=True):
-        """Brick `pos` ((z, y, x) in level k's brick grid) as stored, with its ghost shell or without."""
-        return self.levels[k].brick(pos, ghosts)
-
+    # ---- voxels (slicing, np.asarray, brick(): _arrays.Pyramid) ---------------
     def bricks(self, k):
         """Level k's brick records as a numpy structured array in scanline order of
         the brick grid (x fastest): z, y, x (the position), offset, stored_bytes,

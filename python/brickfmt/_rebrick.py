@@ -46,7 +46,7 @@ class ViewLevel(_arrays.ArrayLevel):
         return f"<brickfmt rebricked level {self.index}: {'×'.join(map(str, self.shape))} {self.dtype}>"
 
 
-class RebrickedView:
+class RebrickedView(_arrays.Pyramid):
     """`file`'s levels as if converted with `inner`-sized bricks ((z, y, x) or one
     size, each at most the stored size) and `ghost` voxels, generated on request
     from a cache of decoded stored bricks (`cache_bytes`, e.g. "256MiB";
@@ -63,25 +63,8 @@ class RebrickedView:
         self.levels = tuple(ViewLevel(self, k) for k in range(len(file.levels)))
 
     @property
-    def shape(self):
-        return self.levels[0].shape
-
-    @property
     def dtype(self):
         return self.file.dtype
-
-    def level(self, k):
-        return self.levels[k]
-
-    def __getitem__(self, key):
-        return self.levels[0][key]
-
-    def __array__(self, dtype=None, copy=None):
-        return self.levels[0].__array__(dtype)
-
-    def brick(self, k, pos, ghosts=True):
-        """Small brick `pos` ((z, y, x) in level k's small-brick grid), generated from the stored bricks."""
-        return self.levels[k].brick(pos, ghosts)
 
     def record(self, k, pos):
         """Small brick `pos`'s min/max without decoding anything (see Record)."""

@@ -2,14 +2,11 @@
 
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
-#include <algorithm>
 #include <cstring>
-#include <mutex>
 
 #include "brickfmt/box_reader.hpp"
+#include "brickfmt/verify.hpp"
 #include "py_dtype.hpp"
 #include "py_errors.hpp"
 
@@ -208,46 +205,15 @@ py::dict histogram(const PyReader& p, std::size_t k, std::uint32_t component) {
 
 // Decodes every brick of every level (checksums included), in parallel.
 py::dict verify(const PyReader& p, unsigned threads) {
-  const Reader& r = p.reader;
-  struct Item {
-    std::size_t level;
-    Vec3u pos;
-  };
-  std::vector<Item> items;
-  for (std::size_t k = 0; k < r.level_count(); ++k) {
-    const Vec3u g = r.level(k).brick_grid;
-    for (std::uint64_t z = 0; z < g[2]; ++z)
-      for (std::uint64_t y = 0; y < g[1]; ++y)
-        for (std::uint64_t x = 0; x < g[0]; ++x) items.push_back({k, {x, y, z}});
-  }
-  std::vector<std::string> problems;
-  std::uint64_t stored = 0;
+  brickfmt::VerifyReport v;
   {
     py::gil_scoped_release nogil;
-    std::mutex mutex;
-    auto check_all = [&] {
-      tbb::parallel_for(std::size_t{0}, items.size(), [&](std::size_t i) {
-        thread_local std::vector<std::byte> buf;
-        const Item& it = items[i];
-        buf.resize(r.brick_bytes(it.level, it.pos, true));
-        brickfmt::Status s = r.read_brick(it.level, it.pos, buf, true);
-        std::lock_guard<std::mutex> lock(mutex);
-        stored += r.brick(it.level, it.pos).stored_bytes;
-        if (!s) problems.push_back(s.message());
-      });
-    };
-    if (threads == 0) {
-      check_all();
-    } else {
-      tbb::task_arena arena(static_cast<int>(threads));
-      arena.execute(check_all);
-    }
-    std::sort(problems.begin(), problems.end());
+    v = brickfmt::verify_bricks(p.reader, threads);
   }
   py::dict d;
-  d["bricks"] = items.size();
-  d["checked_bytes"] = stored;
-  d["problems"] = problems;
+  d["bricks"] = v.bricks;
+  d["checked_bytes"] = v.checked_bytes;
+  d["problems"] = v.problems;
   return d;
 }
 

@@ -35,3 +35,15 @@ def test_numpy_protocol_and_from_array(make_file):
     assert np.array_equal(d.compute(), src)
     with dask.config.set(scheduler="synchronous"):
         assert np.array_equal(lv.to_dask()[..., 2].compute(), src[..., 2])
+
+
+def test_files_and_levels_pickle_by_path(make_file):
+    import pickle
+
+    src = sample_volume((12, 10, 14), "float32")
+    f = make_file(src, brick=8)
+    lv = pickle.loads(pickle.dumps(f.level(1)))
+    assert lv.file is not f and lv.file.path == f.path and lv.index == 1
+    assert np.array_equal(lv[...], f.level(1)[...], equal_nan=True)
+    g = pickle.loads(pickle.dumps(f))
+    assert np.array_equal(g[...], src, equal_nan=True)

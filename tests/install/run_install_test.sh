@@ -13,4 +13,17 @@ cmake --build "$work/build" >/dev/null
 test -x "$work/prefix/bin/brick-convert"
 test -x "$work/prefix/bin/brick-inspect"
 test -x "$work/prefix/bin/brick-rebrick"
+# The Python package, where it was built: importable from the prefix with its one PYTHONPATH line.
+if ls "$build_dir"/python/brickfmt/_brickfmt*.so >/dev/null 2>&1; then
+  site="$(echo "$work"/prefix/lib/python3*/dist-packages)"
+  (cd "$work" && PYTHONPATH="$site" /usr/bin/python3 -c "
+import numpy as np, brickfmt
+assert brickfmt.__file__.startswith('$site'), brickfmt.__file__
+f = brickfmt.open('out.brick')
+assert f.shape == (5, 10, 20) and f[4, 9, 19] == 999
+r = brickfmt.convert('synth:sphere:8x8x8:u8', 'sphere.brick')  # loads the importers module too
+assert brickfmt.open('sphere.brick').shape == (8, 8, 8)
+")
+  echo "install test: python package in $site: ok"
+fi
 echo "install test: ok"

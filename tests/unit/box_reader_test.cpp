@@ -118,7 +118,10 @@ std::vector<std::uint16_t> read(const Reader& r, const StridedBox& b, unsigned t
 }
 
 class BoxReaderShuffle : public ::testing::TestWithParam<ShuffleMode> {};
-INSTANTIATE_TEST_SUITE_P(ShuffledOrNot, BoxReaderShuffle, ::testing::Values(ShuffleMode::kOn, ShuffleMode::kOff));
+INSTANTIATE_TEST_SUITE_P(ShuffledOrNot, BoxReaderShuffle, ::testing::Values(ShuffleMode::kOn, ShuffleMode::kOff),
+                         [](const ::testing::TestParamInfo<ShuffleMode>& p) {
+                           return p.param == ShuffleMode::kOn ? "Shuffled" : "Unshuffled";
+                         });
 
 TEST_P(BoxReaderShuffle, RandomBoxesAndStepsEqualTheSource) {
   TempDir tmp;
