@@ -1,5 +1,7 @@
-"""Reading and converting release the GIL: a second Python thread makes
-progress while a long read (or conversion) runs in the first."""
+"""Reading and converting release the GIL: a second Python thread keeps
+counting at a good part of its free-running rate during a long read (or
+conversion) in the first. Had the native call held the GIL, the counter could
+only have run around its start and end (a switch interval, 5 ms, each)."""
 
 import threading
 import time
@@ -7,7 +9,6 @@ import time
 import numpy as np
 
 import brickfmt
-from conftest import sample_volume
 
 
 class Counter(threading.Thread):
@@ -23,35 +24,44 @@ class Counter(threading.Thread):
             self.n += 1
 
 
-def progress_during(work, repeats=3):
-    """Counter increments that happened while `work()` was running, per call."""
+def rates_around(work):
+    """(free-running counts/s with the main thread asleep, counts/s while `work()` ran, its seconds)."""
     c = Counter()
     c.start()
-    time.sleep(0.05)
-    made = []
-    for _ in range(repeats):
-        before = c.n
-        t0 = time.perf_counter()
+    try:
+        time.sleep(0.1)
+        n0, t0 = c.n, time.perf_counter()
+        time.sleep(0.3)
+        free = (c.n - n0) / (time.perf_counter() - t0)
+        n1, t1 = c.n, time.perf_counter()
         work()
-        made.append((c.n - before, time.perf_counter() - t0))
-    c.running = False
-    c.join()
-    return made
+        seconds = time.perf_counter() - t1
+        during = (c.n - n1) / seconds
+    finally:
+        c.running = False
+        c.join()
+    return free, during, seconds
+
+
+def ramp_with_noise(shape):
+    """Smooth with some noise: compresses, but not to nothing (so decoding takes time)."""
+    z, y, x = np.indices(shape, dtype=np.uint16)
+    return z * 7 + y * 3 + x + np.random.default_rng(0).integers(0, 16, size=shape, dtype=np.uint16)
 
 
 def test_read_releases_the_gil(tmp_path):
-    src = sample_volume((128, 256, 256), "uint16")  # 16 MiB, 64 bricks of 32³
-    brickfmt.convert(src, tmp_path / "g.brick", brick=32, codec="zstd:3")
-    with brickfmt.open(tmp_path / "g.brick") as f:
-        made = progress_during(lambda: f[...])
-        # The read is one native call: had it held the GIL, the counter could only have
-        # moved at its start and end (a few switch intervals, ~5 ms each).
-        for increments, seconds in made:
-            assert increments > 1000, made
-        assert np.array_equal(f[...], src)
+    # bzip2 decodes at a few tens of MB/s: reading 4 MiB on one thread is a long native call.
+    src = ramp_with_noise((64, 128, 256))
+    brickfmt.convert(src, tmp_path / "g.brick", brick=32, codec="bzip2:1")
+    with brickfmt.open(tmp_path / "g.brick", threads=1) as f:
+        free, during, seconds = rates_around(lambda: f[...])
+    assert seconds > 0.15, "the read was too short to tell"
+    assert during > 0.25 * free, (free, during, seconds)
 
 
 def test_convert_releases_the_gil(tmp_path):
-    src = sample_volume((96, 256, 256), "uint16")
-    made = progress_during(lambda: brickfmt.convert(src, tmp_path / "c.brick", brick=32, codec="zstd:3"), repeats=1)
-    assert made[0][0] > 1000, made
+    src = ramp_with_noise((256, 256, 256))  # 32 MiB, lz4 on one thread
+    free, during, seconds = rates_around(
+        lambda: brickfmt.convert(src, tmp_path / "c.brick", brick=32, codec="lz4", threads=1))
+    assert seconds > 0.15, "the conversion was too short to tell"
+    assert during > 0.25 * free, (free, during, seconds)
