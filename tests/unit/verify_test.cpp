@@ -53,6 +53,7 @@ TEST(Verify, EveryBrickAndOnlyTheBrokenOne) {
       ++calls;
     });
     ASSERT_EQ(v.problems.size(), 1u);
+    EXPECT_FALSE(v.unreadable);  // corrupt, not an I/O failure
     EXPECT_NE(v.problems[0].find("level 0 brick (2,1,1)"), std::string::npos) << v.problems[0];
     EXPECT_NE(v.problems[0].find("offset " + std::to_string(rec.offset)), std::string::npos) << v.problems[0];
     EXPECT_EQ(v.bricks, total);

@@ -40,8 +40,9 @@ struct BoxReadOptions {
 // included) decodes only that brick; constant bricks decode nothing; bricks a
 // step skips entirely are not read. A zero count reads nothing.
 // Errors: kInvalidArgument (level, a step of 0, a box reaching outside the
-// level, the buffer size), and those of read_brick (kIo, kCorrupt naming the
-// brick and byte offset) — the error of the first failing brick in z, y, x order.
+// level, the buffer size), those of read_brick (kIo, kCorrupt naming the
+// brick and byte offset) — the error of the first failing brick in z, y, x order —
+// and kOutOfMemory when a decoded brick cannot be allocated.
 Status read_strided_box(const Reader& reader, std::size_t k, const StridedBox& box, std::span<std::byte> out,
                         const BoxReadOptions& options = {});
 

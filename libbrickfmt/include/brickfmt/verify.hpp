@@ -19,6 +19,7 @@ struct VerifyReport {
   std::uint64_t bricks = 0;           // bricks decoded
   std::uint64_t checked_bytes = 0;    // their stored bytes
   std::vector<std::string> problems;  // one message per failing brick (level, brick, byte offset), sorted
+  bool unreadable = false;            // some brick failed with kIo (the file could not be read), not kCorrupt
 };
 
 // Called on the calling thread about ten times a second and once at the end: bricks

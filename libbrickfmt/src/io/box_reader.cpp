@@ -9,6 +9,8 @@
 #include <cstring>
 #include <limits>
 #include <mutex>
+#include <new>
+#include <stdexcept>
 #include <vector>
 
 #include "codec/codec.hpp"
@@ -308,16 +310,30 @@ Status read_box_from(const Bricks& src, std::size_t k, const StridedBox& box, st
   return Status::ok();
 }
 
+// Errors are values: an allocation that fails in any task (TBB hands it to the
+// caller) or a codec library's exception becomes a Status.
+template <class Bricks>
+Status read_box_guarded(const Bricks& src, std::size_t k, const StridedBox& box, std::span<std::byte> out,
+                        const BoxReadOptions& options) {
+  try {
+    return read_box_from(src, k, box, out, options);
+  } catch (const std::bad_alloc&) {
+    return out_of_memory("reading a box of level " + std::to_string(k) + ": no memory for a decoded brick");
+  } catch (const std::exception& e) {
+    return internal_error(std::string("reading a box of level ") + std::to_string(k) + ": " + e.what());
+  }
+}
+
 }  // namespace
 
 Status read_strided_box(const Reader& reader, std::size_t k, const StridedBox& box, std::span<std::byte> out,
                         const BoxReadOptions& options) {
-  return read_box_from(StoredBricks(reader), k, box, out, options);
+  return read_box_guarded(StoredBricks(reader), k, box, out, options);
 }
 
 Status read_strided_box(const RebrickedView& view, std::size_t k, const StridedBox& box, std::span<std::byte> out,
                         const BoxReadOptions& options) {
-  return read_box_from(ViewBricks(view), k, box, out, options);
+  return read_box_guarded(ViewBricks(view), k, box, out, options);
 }
 
 }  // namespace brickfmt

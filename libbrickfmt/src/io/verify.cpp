@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
+#include <new>
 #include <thread>
 
 namespace brickfmt {
@@ -29,13 +30,19 @@ VerifyReport verify_bricks(const Reader& r, unsigned threads, const VerifyProgre
     std::vector<std::byte> buf;
     for (std::size_t i; (i = next.fetch_add(1)) < items.size();) {
       const Item& it = items[i];
-      buf.resize(r.brick_bytes(it.level, it.pos, true));
-      Status s = r.read_brick(it.level, it.pos, buf, true);
+      Status s;
+      try {  // a brick too large to allocate is a problem of that brick, not the end of the run
+        buf.resize(r.brick_bytes(it.level, it.pos, true));
+        s = r.read_brick(it.level, it.pos, buf, true);
+      } catch (const std::bad_alloc&) {
+        s = out_of_memory("level " + std::to_string(it.level) + " brick: no memory for its decoded bytes");
+      }
       bytes += r.brick(it.level, it.pos).stored_bytes;
       ++done;
       if (!s) {
         std::lock_guard<std::mutex> lock(mutex);
         report.problems.push_back(s.message());
+        report.unreadable = report.unreadable || s.code() == ErrorCode::kIo;
       }
     }
   };
