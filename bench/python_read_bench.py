@@ -174,13 +174,14 @@ def main():
         for what, (k, box) in boxes.items():
             box = tuple(slice(*s.indices(n)[:2]) for s, n in zip(box, shapes[k]))
             mm = np.memmap(p["raws"][k], dtype=dtype, mode="r", shape=shapes[k])
+            za, hd = zg[str(k)], h5[f"level{k}"]  # opened once, as a user keeps them
             tools = [
                 ("brickfmt (lz4)", lambda k=k, box=box: files["lz4"].level(k)[box]),
                 ("brickfmt (zstd:1)", lambda k=k, box=box: files["zstd:1"].level(k)[box]),
                 ("np.fromfile (raw)", lambda k=k, box=box: fromfile_box(p["raws"][k], dtype, shapes[k], box)),
                 ("np.memmap (raw)", lambda mm=mm, box=box: np.array(mm[box])),
-                ("zarr (Blosc lz4 + shuffle)", lambda k=k, box=box: zg[str(k)][box]),
-                ("h5py (Blosc lz4 + shuffle)", lambda k=k, box=box: h5[f"level{k}"][box]),
+                ("zarr (Blosc lz4 + shuffle)", lambda za=za, box=box: za[box]),
+                ("h5py (Blosc lz4 + shuffle)", lambda hd=hd, box=box: hd[box]),
             ]
             want = np.array(mm[box])
             for name, fn in tools:
