@@ -17,6 +17,7 @@ option(BRICKFMT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitiz
 option(BRICKFMT_TSAN "Build with ThreadSanitizer (scripts/test.sh: build-tsan)" OFF)
 option(BRICKFMT_FUZZ "Build the libFuzzer targets in fuzz/ with ASan + UBSan (Clang; scripts/fuzz.sh)" OFF)
 option(BRICKFMT_FUZZ_COVERAGE "With BRICKFMT_FUZZ: line coverage instead of sanitizers (bench/fuzz_campaign.sh)" OFF)
+option(BRICKFMT_BUILD_PYTHON "Build the brickfmt Python module (when python3-dev and pybind11-dev are found)" ON)
 
 if(BRICKFMT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -78,6 +79,9 @@ if(BRICKFMT_BUILD_TESTS)
 endif()
 if(BRICKFMT_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(BRICKFMT_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # Exported package: find_package(brickfmt) + target_link_libraries(x brickfmt::brickfmt).

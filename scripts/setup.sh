@@ -19,6 +19,8 @@ packages=(
   libmicrohttpd-dev                                 # brick-serve's HTTP/1.1 server
   python3-numpy python3-zarr python3-fsspec python3-aiohttp   # the web views read by zarr-python (over HTTP) in the tests
   chromium-headless-shell chromium                  # real browsers for web/reader's and web/viewer's tests (software WebGL, no GPU); the tests drive the headless shell
+  python3-dev pybind11-dev python3-pytest           # the Python module (python/; numpy above) and its tests
+  python3-dask python3-h5py                         # to_dask(), and array-likes convert() is tested on (zarr above)
 )
 
 missing=()
