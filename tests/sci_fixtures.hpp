@@ -1,7 +1,7 @@
 // Helpers shared by the netCDF, HDF5 and image-stack importer tests: running
 // the formats' own command-line tools and capturing what they print, pulling
 // numbers out of that text, converting a source to a .brick file and reading
-// its level 0 back, and the fuzz loop that feeds an importer damaged files.
+// its level 0 back, and the loop that feeds an importer truncated and garbled files.
 //
 //   auto text = capture("ncdump -v v " + path);
 //   auto level0 = level0_via_brick(*input, dir.file("a.brick"));
@@ -20,6 +20,7 @@
 #include "brickfmt/builder.hpp"
 #include "brickfmt/reader.hpp"
 #include "fixtures_util.hpp"
+#include "volume_input.hpp"
 
 namespace brickfmt_test {
 
@@ -98,16 +99,46 @@ inline std::vector<std::byte> level0_via_brick(brickfmt::SlabSource& src, const 
 }
 
 // Damaged copies of `good`: every truncation in `cuts`, then `flips` copies with
-// a few random bytes changed (seeded, so a failure can be replayed). `check`
-// opens and reads the damaged file; it must return (error or not), never crash.
+// a few random bytes changed (seeded, so a failure can be replayed), written to
+// `path` and opened with `open`. A truncated copy must give an error -- at open
+// or reading a slab -- or, where the cut took nothing the volume needs,
+// exactly `expected`: never success with data missing. A garbled copy must
+// give a value or an error (formats without checksums cannot tell a changed
+// voxel from a stored one), never a crash.
 inline void fuzz_file(const std::vector<std::byte>& good, const std::string& path, int flips,
-                      const std::function<void(const std::string&)>& check) {
+                      const std::function<brickconv::OpenResult(const std::string&)>& open,
+                      const std::vector<std::byte>& expected) {
+  auto attempt = [&](bool truncated) {
+    auto in = open(path);
+    if (!in.is_ok()) {
+      EXPECT_FALSE(in.status().message().empty());
+      return;
+    }
+    const auto& d = (*in)->describe();
+    if (truncated && brickfmt::product(d.dims) * d.voxel_bytes() != expected.size()) {
+      ADD_FAILURE() << "a truncated file opened as a volume of another size";
+      return;
+    }
+    if (!truncated) {  // a garbled header may claim any size: read at most a bounded amount
+      const brickfmt::Status s = drain(**in);
+      if (!s) {
+        EXPECT_FALSE(s.message().empty());
+      }
+      return;
+    }
+    auto all = read_volume(**in, 1);
+    if (!all.is_ok()) {
+      EXPECT_FALSE(all.status().message().empty());
+      return;
+    }
+    EXPECT_TRUE(*all == expected) << "a truncated file read without error, and its data differ";
+  };
   std::vector<std::size_t> cuts{0, 1, 4, 8, 16, 64, 200, good.size() / 3, good.size() / 2, good.size() - 1};
   for (std::size_t c : cuts) {
     if (c >= good.size()) continue;
     write_file(path, std::span(good).first(c));
     SCOPED_TRACE("truncated to " + std::to_string(c) + " bytes");
-    check(path);
+    attempt(true);
   }
   // BRICKFMT_FUZZ_ITERATIONS=N runs N garbled copies instead (longer local runs).
   if (const char* env = std::getenv("BRICKFMT_FUZZ_ITERATIONS")) flips = std::atoi(env);
@@ -122,7 +153,7 @@ inline void fuzz_file(const std::vector<std::byte>& good, const std::string& pat
     }
     write_file(path, bad);
     SCOPED_TRACE("garbled copy " + std::to_string(i));
-    check(path);
+    attempt(false);
   }
 }
 

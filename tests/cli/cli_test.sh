@@ -340,7 +340,7 @@ fi
 # Interrupted conversion: exit 130, nothing under the target name, no temporaries.
 "$convert" synth:mandelbulb:384x384x384:u16 -o "$work/int.brick" -q --threads 1 2>"$work/int.err" &
 pid=$!
-sleep 1
+sleep 3  # past start-up (~1 s on a loaded machine: ~260 shared libraries), long before the ~25 s conversion ends
 kill -INT "$pid"
 wait "$pid"
 rc=$?

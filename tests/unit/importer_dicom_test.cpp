@@ -22,7 +22,7 @@
 #include "brickfmt/builder.hpp"
 #include "brickfmt/reader.hpp"
 #include "fixtures_util.hpp"
-#include "importers/dicom_series.hpp"
+#include "importers/dicom/dicom_series.hpp"
 #include "importers/importers.hpp"
 #include "metadata_privacy.hpp"
 
@@ -198,7 +198,7 @@ Series write_series(const TempDir& dir, std::size_t n, const std::string& uid, i
 }
 
 brickconv::OpenResult open_dir(const std::string& path, brickconv::ImportOptions o = {}) {
-  return brickconv::open_dicom(path, o);
+  return brickconv::open_dicom(brickconv::disk_files(), path, o);
 }
 
 std::vector<double> nums(const std::string& s) {
@@ -276,11 +276,22 @@ TEST(DicomImporter, SpacingFromPositionsDirectionAndOriginFromTheFirstSlice) {
   EXPECT_EQ(joined_warnings(**in), "");
 }
 
-TEST(DicomImporter, AMissingSliceGivesAWarningWithTheGap) {
+// A CT or MR with a slice left out is not the anatomy: an error by default,
+// converted with a warning naming the gap when missing slices are allowed.
+TEST(DicomImporter, AMissingSliceIsAnErrorUnlessAllowed) {
   TempDir dir;
   Series s = write_series(dir, 7, "1.2.826.0.1.3680043.9.7777.1", 4, 13);
   std::filesystem::remove(s.files[3].path);
-  auto in = open_dir(dir.path().string());
+  auto refused = open_dir(dir.path().string());
+  ASSERT_FALSE(refused.is_ok());
+  EXPECT_EQ(refused.status().code(), ErrorCode::kCorrupt);
+  const std::string& m = refused.status().message();
+  EXPECT_NE(m.find("show about 1 missing slice(s)"), std::string::npos) << m;
+  EXPECT_NE(m.find("5 mm between slice 3"), std::string::npos) << m;
+  EXPECT_NE(m.find("--allow-missing-slices"), std::string::npos) << m;
+  brickconv::ImportOptions allow;
+  allow.allow_missing_slices = true;
+  auto in = open_dir(dir.path().string(), allow);
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   const auto& d = (*in)->describe();
   EXPECT_EQ(d.dims[2], 6u);
@@ -361,7 +372,7 @@ TEST(DicomImporter, ListOfFilesIsOneCollection) {
   const Series s = write_series(dir, 4, "1.2.826.0.1.3680043.9.7777.1", 1, 21);
   brickconv::ImportOptions o;
   for (std::size_t i = 1; i < s.files.size(); ++i) o.more_inputs.push_back(s.files[(i * 3) % 4].path);
-  auto in = brickconv::open_dicom(s.files[0].path, o);
+  auto in = brickconv::open_dicom(brickconv::disk_files(), s.files[0].path, o);
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   EXPECT_EQ(read_all<std::int16_t>(**in), s.volume);
 }
@@ -386,7 +397,7 @@ TEST(DicomImporter, ReadsAnEnhancedMultiFrameObject) {
     f.slope = 1;
     f.intercept = -1024;
     write_dicom(f);
-    auto in = brickconv::open_dicom(f.path, {});
+    auto in = brickconv::open_dicom(brickconv::disk_files(), f.path, {});
     ASSERT_TRUE(in.is_ok()) << in.status().message();
     const auto& d = (*in)->describe();
     EXPECT_EQ(d.dims, (brickfmt::Vec3u{13, 11, 5}));
@@ -424,7 +435,7 @@ TEST(DicomImporter, ReadsUnsigned8And16BitAndMasksUnusedBits) {
   f8.pixels = le_bytes(v8);
   f8.ts = gdcm::TransferSyntax::JPEGLSLossless;
   write_dicom(f8);
-  auto in8 = brickconv::open_dicom(f8.path, {});
+  auto in8 = brickconv::open_dicom(brickconv::disk_files(), f8.path, {});
   ASSERT_TRUE(in8.is_ok()) << in8.status().message();
   EXPECT_EQ((*in8)->describe().type, VoxelType::kU8);
   EXPECT_EQ(read_all<std::uint8_t>(**in8), v8);
@@ -439,7 +450,7 @@ TEST(DicomImporter, ReadsUnsigned8And16BitAndMasksUnusedBits) {
   }
   f12.pixels = le_bytes(dirty);
   write_dicom(f12);
-  auto in12 = brickconv::open_dicom(f12.path, {});
+  auto in12 = brickconv::open_dicom(brickconv::disk_files(), f12.path, {});
   ASSERT_TRUE(in12.is_ok()) << in12.status().message();
   EXPECT_EQ((*in12)->describe().type, VoxelType::kU16);
   EXPECT_EQ(read_all<std::uint16_t>(**in12), v12);
@@ -503,7 +514,7 @@ TEST(DicomImporter, RescaleOfTwelveBitUnsignedFitsInt16) {
   write_dicom(f);
   brickconv::ImportOptions o;
   o.rescale = true;
-  auto in = brickconv::open_dicom(f.path, o);
+  auto in = brickconv::open_dicom(brickconv::disk_files(), f.path, o);
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   EXPECT_EQ((*in)->describe().type, VoxelType::kI16);  // -1024 .. 3071
   const auto got = read_all<std::int16_t>(**in);
@@ -589,24 +600,24 @@ TEST(DicomImporter, IdentifyingAttributesAreWithheldWithoutKeepPhi) {
 TEST(DicomImporter, ErrorsNameTheFileAndTheProblem) {
   TempDir dir;
   {
-    auto in = brickconv::open_dicom(dir.file("nowhere"), {});
+    auto in = brickconv::open_dicom(brickconv::disk_files(), dir.file("nowhere"), {});
     ASSERT_FALSE(in.is_ok());
     EXPECT_EQ(in.status().code(), ErrorCode::kIo);
     EXPECT_NE(in.status().message().find("nowhere' does not exist"), std::string::npos) << in.status().message();
   }
   {
     write_text(dir.file("notes.txt"), "not an image\n");
-    auto in = brickconv::open_dicom(dir.path().string(), {});
+    auto in = brickconv::open_dicom(brickconv::disk_files(), dir.path().string(), {});
     ASSERT_FALSE(in.is_ok());
     EXPECT_NE(in.status().message().find("no DICOM image files among 1 file(s)"), std::string::npos)
         << in.status().message();
-    auto named = brickconv::open_dicom(dir.file("notes.txt"), {});
+    auto named = brickconv::open_dicom(brickconv::disk_files(), dir.file("notes.txt"), {});
     ASSERT_FALSE(named.is_ok());
     EXPECT_NE(named.status().message().find("notes.txt': not a DICOM file"), std::string::npos)
         << named.status().message();
   }
   auto expect_error = [](const TempDir& d, const std::string& file, const std::string& what) {
-    auto in = brickconv::open_dicom(d.path().string(), {});
+    auto in = brickconv::open_dicom(brickconv::disk_files(), d.path().string(), {});
     ASSERT_FALSE(in.is_ok()) << what;
     EXPECT_NE(in.status().message().find(file), std::string::npos) << in.status().message();
     EXPECT_NE(in.status().message().find(what), std::string::npos) << in.status().message();
@@ -649,27 +660,114 @@ TEST(DicomImporter, ErrorsNameTheFileAndTheProblem) {
     const auto bytes = read_file_bytes(s.files[1].path);
     write_file(s.files[1].path, std::span(bytes).first(bytes.size() - 40));
     expect_error(d, s.files[1].path, "truncated");
-    auto named = brickconv::open_dicom(s.files[1].path, {});
+    auto named = brickconv::open_dicom(brickconv::disk_files(), s.files[1].path, {});
     ASSERT_FALSE(named.is_ok());
     EXPECT_NE(named.status().message().find("truncated"), std::string::npos) << named.status().message();
   }
 }
 
-TEST(DicomImporter, AGarbledFileInADirectoryIsSkippedAndShowsAsAGap) {
+// A file of the series that cannot be read (here its File Meta Information
+// is garbled, so even its series is unknown) would leave a slice out: an
+// error by default; skipped, with the gap, when missing slices are allowed.
+TEST(DicomImporter, AGarbledFileInADirectoryIsAnErrorUnlessAllowed) {
   TempDir d;
   Series s = write_series(d, 5, "1.2.826.0.1.3680043.9.7777.1", 1, 31);
   auto bytes = read_file_bytes(s.files[2].path);
   for (std::size_t i = 140; i < 150; ++i) bytes[i] = std::byte{0xee};  // inside the File Meta Information
   write_file(s.files[2].path, bytes);
-  auto in = brickconv::open_dicom(d.path().string(), {});
+  auto refused = brickconv::open_dicom(brickconv::disk_files(), d.path().string(), {});
+  ASSERT_FALSE(refused.is_ok());
+  EXPECT_EQ(refused.status().code(), ErrorCode::kCorrupt);
+  const std::string& m = refused.status().message();
+  EXPECT_NE(m.find("'" + s.files[2].path + "' (its series cannot be told)"), std::string::npos) << m;
+  EXPECT_NE(m.find("malformed at byte"), std::string::npos) << m;
+  EXPECT_NE(m.find("--allow-missing-slices"), std::string::npos) << m;
+  brickconv::ImportOptions allow;
+  allow.allow_missing_slices = true;
+  auto in = brickconv::open_dicom(brickconv::disk_files(), d.path().string(), allow);
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   const std::string w = joined_warnings(**in);
   EXPECT_NE(w.find("skipped a damaged or unsupported file: '" + s.files[2].path + "'"), std::string::npos) << w;
   EXPECT_NE(w.find("about 1 slice missing"), std::string::npos) << w;
-  auto named = brickconv::open_dicom(s.files[2].path, {});
+  auto named = brickconv::open_dicom(brickconv::disk_files(), s.files[2].path, {});
   ASSERT_FALSE(named.is_ok());
   EXPECT_EQ(named.status().code(), ErrorCode::kCorrupt);
   EXPECT_NE(named.status().message().find("malformed at byte"), std::string::npos) << named.status().message();
+}
+
+// The file cut short just after its Series Instance UID (so its header cannot
+// be read, but its series is known).
+void cut_after_series_uid(const std::string& path, const std::string& uid) {
+  auto bytes = read_file_bytes(path);
+  const std::string text = as_text(bytes);
+  const auto at = text.find(uid);
+  ASSERT_NE(at, std::string::npos);
+  bytes.resize(at + uid.size() + 12);
+  write_file(path, bytes);
+}
+
+// Damage in another series does not touch the one converted: a warning.
+// Damage in the converted one names the file and its series.
+TEST(DicomImporter, AFileOfAnotherSeriesThatCannotBeReadIsSkipped) {
+  TempDir d;
+  const Series big = write_series(d, 5, "1.2.826.0.1.3680043.9.7777.2", 5, 41);
+  const Series small = write_series(d, 3, "1.2.826.0.1.3680043.9.7777.3", 2, 42);
+  cut_after_series_uid(small.files[1].path, small.uid);
+  auto in = brickconv::open_dicom(brickconv::disk_files(), d.path().string(), {});
+  ASSERT_TRUE(in.is_ok()) << in.status().message();
+  EXPECT_EQ(read_all<std::int16_t>(**in), big.volume);
+  EXPECT_NE(joined_warnings(**in).find("skipped a damaged or unsupported file: '" + small.files[1].path + "'"),
+            std::string::npos)
+      << joined_warnings(**in);
+  brickconv::ImportOptions o;
+  o.series = small.uid;
+  auto refused = brickconv::open_dicom(brickconv::disk_files(), d.path().string(), o);
+  ASSERT_FALSE(refused.is_ok());
+  EXPECT_NE(refused.status().message().find("'" + small.files[1].path + "' (of this series)"), std::string::npos)
+      << refused.status().message();
+}
+
+// A file of the series whose pixel data are cut short: refused (naming the
+// file), or left out with a warning when missing slices are allowed.
+TEST(DicomImporter, AllowingMissingSlicesLeavesOutAFileWithTruncatedPixelData) {
+  TempDir d;
+  Series s = write_series(d, 5, "1.2.826.0.1.3680043.9.7777.1", 1, 43);
+  const auto bytes = read_file_bytes(s.files[4].path);  // the last slice: no gap shows
+  write_file(s.files[4].path, std::span(bytes).first(bytes.size() - 40));
+  auto refused = brickconv::open_dicom(brickconv::disk_files(), d.path().string(), {});
+  ASSERT_FALSE(refused.is_ok());
+  EXPECT_NE(refused.status().message().find(s.files[4].path), std::string::npos) << refused.status().message();
+  brickconv::ImportOptions allow;
+  allow.allow_missing_slices = true;
+  auto in = brickconv::open_dicom(brickconv::disk_files(), d.path().string(), allow);
+  ASSERT_TRUE(in.is_ok()) << in.status().message();
+  EXPECT_EQ((*in)->describe().dims[2], 4u);
+  EXPECT_EQ(read_all<std::int16_t>(**in), std::vector<std::int16_t>(s.volume.begin(), s.volume.end() - 13 * 11));
+  EXPECT_NE(joined_warnings(**in).find("skipped '" + s.files[4].path + "' (--allow-missing-slices)"), std::string::npos)
+      << joined_warnings(**in);
+}
+
+// Regression (issue 11, defect 5): a real GE MR series had 2.5 MB of zero
+// bytes after Pixel Data in one file, read without complaint by GDCM, DCMTK
+// and pydicom, but skipped here as "malformed ... element (0000,0000) has no
+// valid VR", leaving 19 of 20 slices. Trailing zeros are padding.
+TEST(DicomImporter, ZeroBytesAfterTheLastElementArePadding) {
+  TempDir d;
+  Series s = write_series(d, 5, "1.2.826.0.1.3680043.9.7777.1", 1, 44);
+  auto padded = read_file_bytes(s.files[2].path);
+  padded.resize(padded.size() + 2'500'000, std::byte{0});
+  write_file(s.files[2].path, padded);
+  auto in = brickconv::open_dicom(brickconv::disk_files(), d.path().string(), {});
+  ASSERT_TRUE(in.is_ok()) << in.status().message();
+  EXPECT_EQ((*in)->describe().dims[2], 5u);
+  EXPECT_EQ(read_all<std::int16_t>(**in), s.volume);
+  EXPECT_EQ(joined_warnings(**in), "");
+  // Zeros followed by anything else are no padding: the file is damaged.
+  padded.push_back(std::byte{1});
+  write_file(s.files[2].path, padded);
+  auto damaged = brickconv::open_dicom(brickconv::disk_files(), s.files[2].path, {});
+  ASSERT_FALSE(damaged.is_ok());
+  EXPECT_NE(damaged.status().message().find("no valid VR"), std::string::npos) << damaged.status().message();
 }
 
 // GDCM aborts the process on many damaged files: the importer must check them
@@ -689,7 +787,7 @@ TEST(DicomImporter, DamagedFilesGiveErrorsNotCrashes) {
     f.ts = ts;
     write_dicom(f);
     {
-      auto intact = brickconv::open_dicom(f.path, {});
+      auto intact = brickconv::open_dicom(brickconv::disk_files(), f.path, {});
       ASSERT_TRUE(intact.is_ok()) << intact.status().message();
       ASSERT_TRUE(read_volume(**intact, 1).is_ok());
     }
@@ -706,7 +804,7 @@ TEST(DicomImporter, DamagedFilesGiveErrorsNotCrashes) {
       if (const char* keep = std::getenv("BRICKFMT_KEEP_DICOM_FUZZ"))  // the last case tried survives a crash
         std::filesystem::copy_file(bad, std::string(keep) + "/last.dcm",
                                    std::filesystem::copy_options::overwrite_existing);
-      auto in = brickconv::open_dicom(bad, {});
+      auto in = brickconv::open_dicom(brickconv::disk_files(), bad, {});
       if (!in) {
         ++failed;
         EXPECT_FALSE(in.status().message().empty());
@@ -801,7 +899,7 @@ TEST(DicomRealFiles, SingleFilesInEveryTransferSyntaxMatchGdcmTools) {
     SCOPED_TRACE(name);
     TempDir tmp;
     const std::string file = kPydicomData + "/" + name;
-    auto in = brickconv::open_dicom(file, {});
+    auto in = brickconv::open_dicom(brickconv::disk_files(), file, {});
     ASSERT_TRUE(in.is_ok()) << in.status().message();
     const auto want = gdcm_reference_pixels(*tools, tmp, file);
     const auto got = convert_level0(**in, tmp);
@@ -810,8 +908,8 @@ TEST(DicomRealFiles, SingleFilesInEveryTransferSyntaxMatchGdcmTools) {
   }
   // The six MR files are one image: the same values whatever the transfer syntax.
   TempDir tmp;
-  auto a = brickconv::open_dicom(kPydicomData + "/MR_small.dcm", {});
-  auto b = brickconv::open_dicom(kPydicomData + "/MR_small_jp2klossless.dcm", {});
+  auto a = brickconv::open_dicom(brickconv::disk_files(), kPydicomData + "/MR_small.dcm", {});
+  auto b = brickconv::open_dicom(brickconv::disk_files(), kPydicomData + "/MR_small_jp2klossless.dcm", {});
   ASSERT_TRUE(a.is_ok() && b.is_ok());
   EXPECT_TRUE(*read_volume(**a, 1) == *read_volume(**b, 1));
 }
@@ -831,7 +929,7 @@ TEST(DicomRealFiles, RleMatchesDcmtk) {
     const std::string file = kPydicomData + "/" + name, plain = tmp.file("plain.dcm"), raw = tmp.file("pixels.raw");
     ASSERT_EQ(run_command("'" + *dcmdrle + "' '" + file + "' '" + plain + "'"), 0);
     ASSERT_EQ(run_command("'" + tools->raw + "' -i '" + plain + "' -o '" + raw + "' -t 7fe0,0010"), 0);
-    auto in = brickconv::open_dicom(file, {});
+    auto in = brickconv::open_dicom(brickconv::disk_files(), file, {});
     ASSERT_TRUE(in.is_ok()) << in.status().message();
     auto got = read_volume(**in, 1);
     ASSERT_TRUE(got.is_ok()) << got.status().message();
@@ -841,12 +939,32 @@ TEST(DicomRealFiles, RleMatchesDcmtk) {
   }
 }
 
+// pydicom's MR_small.dcm with 2.5 MB of zeros appended (as the GE file had):
+// the same volume as the file itself, as GDCM's and DCMTK's tools read it.
+TEST(DicomRealFiles, ZeroPaddingAfterPixelDataAsTheGeFileHad) {
+  const std::string file = kPydicomData + "/MR_small.dcm";
+  if (!std::filesystem::exists(file))
+    GTEST_SKIP() << "pydicom's test files not installed (apt-get install python3-pydicom)";
+  TempDir tmp;
+  auto bytes = read_file_bytes(file);
+  bytes.resize(bytes.size() + 2'500'000, std::byte{0});
+  write_file(tmp.file("MR_padded.dcm"), bytes);
+  if (auto dump = find_tool({"dcmdump"})) {
+    EXPECT_EQ(run_command("'" + *dump + "' '" + tmp.file("MR_padded.dcm") + "'"), 0) << "DCMTK refuses the padded file";
+  }
+  auto plain = brickconv::open_dicom(brickconv::disk_files(), file, {});
+  auto padded = brickconv::open_dicom(brickconv::disk_files(), tmp.file("MR_padded.dcm"), {});
+  ASSERT_TRUE(plain.is_ok()) << plain.status().message();
+  ASSERT_TRUE(padded.is_ok()) << padded.status().message();
+  EXPECT_TRUE(*read_volume(**plain, 1) == *read_volume(**padded, 1));
+}
+
 // A multi-frame object without any frame geometry (secondary capture): frames
 // in file order, with a warning.
 TEST(DicomRealFiles, MultiFrameWithoutGeometryInFileOrder) {
   if (!std::filesystem::exists(kPydicomData))
     GTEST_SKIP() << "pydicom's test files not installed (apt-get install python3-pydicom)";
-  auto in = brickconv::open_dicom(kPydicomData + "/SC_rgb_rle_2frame.dcm", {});
+  auto in = brickconv::open_dicom(brickconv::disk_files(), kPydicomData + "/SC_rgb_rle_2frame.dcm", {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   EXPECT_EQ((*in)->describe().dims, (brickfmt::Vec3u{100, 100, 2}));
   EXPECT_EQ((*in)->describe().components, 3u);
@@ -856,7 +974,7 @@ TEST(DicomRealFiles, MultiFrameWithoutGeometryInFileOrder) {
 TEST(DicomRealFiles, RtDoseMultiFrameGeometryAndScaling) {
   if (!std::filesystem::exists(kPydicomData))
     GTEST_SKIP() << "pydicom's test files not installed (apt-get install python3-pydicom)";
-  auto in = brickconv::open_dicom(kPydicomData + "/rtdose.dcm", {});
+  auto in = brickconv::open_dicom(brickconv::disk_files(), kPydicomData + "/rtdose.dcm", {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   const auto& d = (*in)->describe();
   EXPECT_EQ(d.dims, (brickfmt::Vec3u{10, 10, 15}));
@@ -897,7 +1015,7 @@ TEST(DicomRealFiles, RealCtSeriesInPositionOrderMatchesGdcmTools) {
     const auto px = gdcm_reference_pixels(*tools, tmp, f);
     want.insert(want.end(), px.begin(), px.end());
   }
-  auto in = brickconv::open_dicom(series, {});
+  auto in = brickconv::open_dicom(brickconv::disk_files(), series, {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   const auto& d = (*in)->describe();
   EXPECT_EQ(d.dims, (brickfmt::Vec3u{16, 16, 5}));
@@ -916,7 +1034,7 @@ TEST(DicomRealFiles, DirectoryOfManySeries) {
   const std::string root = kPydicomData + "/dicomdirtests";
   if (!std::filesystem::exists(root))
     GTEST_SKIP() << "pydicom's test files not installed (apt-get install python3-pydicom)";
-  auto largest = brickconv::open_dicom(root, {});
+  auto largest = brickconv::open_dicom(brickconv::disk_files(), root, {});
   ASSERT_FALSE(largest.is_ok());
   const std::string& m = largest.status().message();
   EXPECT_NE(m.find("a series must have one orientation"), std::string::npos) << m;
@@ -925,11 +1043,11 @@ TEST(DicomRealFiles, DirectoryOfManySeries) {
   EXPECT_NE(m.find("series number 5, CT, 16x16, 5 slices"), std::string::npos) << m;
   brickconv::ImportOptions o;
   o.series = "1.3.6.1.4.1.5962.1.1.0.0.0.1194734704.16302.0.6";  // CT5N
-  auto ct = brickconv::open_dicom(root, o);
+  auto ct = brickconv::open_dicom(brickconv::disk_files(), root, o);
   ASSERT_TRUE(ct.is_ok()) << ct.status().message();
   const std::string w = joined_warnings(**ct);
   EXPECT_NE(w.find("DICOMDIR-nooffset"), std::string::npos) << w;  // skipped as malformed
-  auto alone = brickconv::open_dicom(root + "/98892001/CT5N", {});
+  auto alone = brickconv::open_dicom(brickconv::disk_files(), root + "/98892001/CT5N", {});
   ASSERT_TRUE(alone.is_ok()) << alone.status().message();
   EXPECT_EQ((*ct)->describe().dims, (*alone)->describe().dims);
   EXPECT_TRUE(*read_volume(**ct, 1) == *read_volume(**alone, 2));

@@ -22,7 +22,7 @@ using namespace brickfmt_test;
 constexpr hsize_t kNx = 9, kNy = 6, kNz = 5;
 
 brickconv::OpenResult open_h5(const std::string& path, brickconv::ImportOptions o = {}) {
-  return brickconv::open_hdf5(path, o);
+  return brickconv::open_hdf5(brickconv::disk_files(), path, o);
 }
 
 struct DatasetSpec {
@@ -319,7 +319,7 @@ TEST(ImporterHdf5, ErrorsNameTheFileAndTheProblem) {
     cases.push_back({p, o, ErrorCode::kUnsupported, "type compound"});
     o = {};
     o.variable = "rec";
-    cases.push_back({p, o, ErrorCode::kInvalidArgument, "--variable is for netCDF"});
+    cases.push_back({p, o, ErrorCode::kInvalidArgument, "--variable applies to netcdf input"});
     o = {};
     o.dims = brickfmt::Vec3u{1, 2, 3};
     o.dataset = "/none";
@@ -334,7 +334,7 @@ TEST(ImporterHdf5, ErrorsNameTheFileAndTheProblem) {
   }
   for (const auto& c : cases) {
     SCOPED_TRACE(c.path);
-    auto r = brickconv::open_hdf5(c.path, c.options);
+    auto r = brickconv::open_volume(c.path, "hdf5", c.options);  // the registry refuses what HDF5 does not take
     ASSERT_FALSE(r.is_ok());
     EXPECT_EQ(r.status().code(), c.code) << r.status().message();
     EXPECT_NE(r.status().message().find(c.needle), std::string::npos) << r.status().message();
@@ -353,18 +353,6 @@ TEST(ImporterHdf5, DetectedByTheRegistry) {
   }
 }
 
-void open_and_read(const std::string& path) {
-  auto in = brickconv::open_hdf5(path, {});
-  if (!in.is_ok()) {
-    EXPECT_FALSE(in.status().message().empty());
-    return;
-  }
-  const brickfmt::Status s = drain(**in);
-  if (!s) {
-    EXPECT_FALSE(s.message().empty());
-  }
-}
-
 TEST(ImporterHdf5, TruncatedAndGarbledFilesGiveErrors) {
   TempDir dir;
   for (bool chunked : {false, true}) {
@@ -376,17 +364,19 @@ TEST(ImporterHdf5, TruncatedAndGarbledFilesGiveErrors) {
       s.deflate = 6;
     }
     const std::string good = dir.file("good.h5");
-    write_file_with(good, s, test_values<std::int32_t>(kNx * kNy * kNz));
+    const auto values = test_values<std::int32_t>(kNx * kNy * kNz);
+    write_file_with(good, s, values);
     const auto bytes = read_file_bytes(good);
     for (std::size_t cut = 0; cut < bytes.size(); cut += 97) {
       write_file(dir.file("cut.h5"), std::span(bytes).first(cut));
-      auto r = brickconv::open_hdf5(dir.file("cut.h5"), {});
+      auto r = brickconv::open_hdf5(brickconv::disk_files(), dir.file("cut.h5"), {});
       if (r.is_ok()) {
         auto all = read_volume(**r, 1);
         EXPECT_FALSE(all.is_ok()) << "truncated to " << cut << " of " << bytes.size() << " bytes read without error";
       }
     }
-    fuzz_file(bytes, dir.file("bad.h5"), 150, open_and_read);
+    fuzz_file(
+        bytes, dir.file("bad.h5"), 150, [](const std::string& p) { return open_h5(p); }, native_bytes(values));
   }
 }
 

@@ -24,7 +24,7 @@ using namespace brickfmt_test;
 namespace fs = std::filesystem;
 
 brickconv::OpenResult open_stack(const std::string& path, brickconv::ImportOptions o = {}) {
-  return brickconv::open_imagestack(path, o);
+  return brickconv::open_imagestack(brickconv::disk_files(), path, o);
 }
 
 template <class T>
@@ -312,18 +312,6 @@ TEST(ImporterImageStack, ImageJTiffGivesSpacing) {
   EXPECT_EQ(meta((*in)->describe(), "spatial_units"), "um");
 }
 
-void open_and_read(const std::string& path) {
-  auto in = brickconv::open_imagestack(path, {});
-  if (!in.is_ok()) {
-    EXPECT_FALSE(in.status().message().empty());
-    return;
-  }
-  const brickfmt::Status s = drain(**in);
-  if (!s) {
-    EXPECT_FALSE(s.message().empty());
-  }
-}
-
 TEST(ImporterImageStack, TruncatedAndGarbledFilesGiveErrors) {
   TempDir dir;
   const auto values = test_values<std::uint16_t>(31 * 17 * 3);
@@ -332,7 +320,9 @@ TEST(ImporterImageStack, TruncatedAndGarbledFilesGiveErrors) {
   for (const char* name : {"png", "tif"}) {
     SCOPED_TRACE(name);
     const auto bytes = read_file_bytes(dir.file(std::string("good.") + name));
-    fuzz_file(bytes, dir.file(std::string("bad.") + name), 150, open_and_read);
+    fuzz_file(
+        bytes, dir.file(std::string("bad.") + name), 150, [](const std::string& p) { return open_stack(p); },
+        native_bytes(values));
   }
 }
 

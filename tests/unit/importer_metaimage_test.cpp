@@ -13,7 +13,7 @@ using brickfmt::VoxelType;
 using namespace brickfmt_test;
 
 auto opener(const std::string& path) {
-  return [path] { return brickconv::open_metaimage(path, {}); };
+  return [path] { return brickconv::open_metaimage(brickconv::disk_files(), path, {}); };
 }
 
 std::string mhd(const std::string& dims, const std::string& type, const std::string& extra, const std::string& file) {
@@ -35,7 +35,7 @@ void check_local(const char* met, VoxelType type, bool big, std::uint32_t channe
   if (compressed) extra += "CompressedData = True\nCompressedDataSize = " + std::to_string(data.size()) + "\n";
   write_file(dir.file("a.mha"), concat({text_bytes(mhd("7 5 3", met, extra, "LOCAL")), data}));
   expect_volume(opener(dir.file("a.mha")), native_bytes(values));
-  auto in = brickconv::open_metaimage(dir.file("a.mha"), {});
+  auto in = brickconv::open_metaimage(brickconv::disk_files(), dir.file("a.mha"), {});
   ASSERT_TRUE(in.is_ok());
   EXPECT_EQ((*in)->describe().type, type);
   EXPECT_EQ((*in)->describe().components, channels);
@@ -119,7 +119,7 @@ TEST(ImporterMetaImage, GeometryTwoDimensionsAndMetadata) {
                              "AnatomicalOrientation = RAI\nModality = MET_MOD_CT\n",
                              "LOCAL")),
               text_bytes(std::string(24, 'q'))}));
-  auto in = brickconv::open_metaimage(dir.file("g.mha"), {});
+  auto in = brickconv::open_metaimage(brickconv::disk_files(), dir.file("g.mha"), {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   const auto& d = (*in)->describe();
   EXPECT_EQ(d.spacing, (brickfmt::Vec3d{0.5, 0.25, 2}));
@@ -132,7 +132,7 @@ TEST(ImporterMetaImage, GeometryTwoDimensionsAndMetadata) {
   const auto img = native_bytes(test_values<std::uint16_t>(7 * 5));
   write_file(dir.file("two.mha"),
              concat({text_bytes(mhd("7 5", "MET_USHORT", "ElementSize = 0.3 0.4\nPosition = 5 6\n", "LOCAL")), img}));
-  in = brickconv::open_metaimage(dir.file("two.mha"), {});
+  in = brickconv::open_metaimage(brickconv::disk_files(), dir.file("two.mha"), {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   EXPECT_EQ((*in)->describe().dims, (brickfmt::Vec3u{7, 5, 1}));
   EXPECT_EQ((*in)->describe().spacing, (brickfmt::Vec3d{0.3, 0.4, 1}));
@@ -141,7 +141,7 @@ TEST(ImporterMetaImage, GeometryTwoDimensionsAndMetadata) {
 
   write_file(dir.file("zero.mha"), concat({text_bytes(mhd("2 3 4", "MET_UCHAR", "ElementSpacing = 0 1 -2\n", "LOCAL")),
                                            text_bytes(std::string(24, 'q'))}));
-  in = brickconv::open_metaimage(dir.file("zero.mha"), {});
+  in = brickconv::open_metaimage(brickconv::disk_files(), dir.file("zero.mha"), {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   EXPECT_EQ((*in)->describe().spacing, (brickfmt::Vec3d{1, 1, 2}));
   EXPECT_NE(meta((*in)->describe(), "spacing_warning").find("axis x"), std::string::npos);
@@ -185,7 +185,7 @@ TEST(ImporterMetaImage, MalformedInputsAreErrors) {
     SCOPED_TRACE(c.name);
     const std::string path = dir.file(std::string(c.name) + ".mha");
     write_text(path, c.text);
-    auto in = brickconv::open_metaimage(path, {});
+    auto in = brickconv::open_metaimage(brickconv::disk_files(), path, {});
     brickfmt::Status s = in.is_ok() ? read_volume(**in, 1).status() : in.status();
     ASSERT_FALSE(s.is_ok());
     EXPECT_EQ(s.code(), c.code) << s.message();

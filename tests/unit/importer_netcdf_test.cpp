@@ -26,7 +26,7 @@ using namespace brickfmt_test;
 constexpr std::size_t kNx = 7, kNy = 5, kNz = 4;
 
 brickconv::OpenResult open_nc(const std::string& path, brickconv::ImportOptions o = {}) {
-  return brickconv::open_netcdf(path, o);
+  return brickconv::open_netcdf(brickconv::disk_files(), path, o);
 }
 
 // Writes a file with one 3-D variable v(z, y, x) of type T.
@@ -481,11 +481,11 @@ TEST(ImporterNetcdf, ErrorsNameTheFileAndTheProblem) {
     brickconv::ImportOptions o;
     o.dataset = "/x";
     write_zyx(dir.file("ok.nc"), 0, NC_SHORT, test_values<std::int16_t>(kNx * kNy * kNz));
-    cases.push_back({dir.file("ok.nc"), o, ErrorCode::kInvalidArgument, "--dataset is for HDF5"});
+    cases.push_back({dir.file("ok.nc"), o, ErrorCode::kInvalidArgument, "--dataset applies to hdf5 input"});
   }
   for (const auto& c : cases) {
     SCOPED_TRACE(c.path);
-    auto r = brickconv::open_netcdf(c.path, c.options);
+    auto r = brickconv::open_volume(c.path, "netcdf", c.options);  // the registry refuses what netCDF does not take
     ASSERT_FALSE(r.is_ok());
     EXPECT_EQ(r.status().code(), c.code) << r.status().message();
     EXPECT_NE(r.status().message().find(c.needle), std::string::npos) << r.status().message();
@@ -510,35 +510,24 @@ TEST(ImporterNetcdf, DetectedByTheRegistry) {
   EXPECT_NE(wrong.status().message().find("--variable"), std::string::npos) << wrong.status().message();
 }
 
-// Open and read everything: an error is fine, a crash or a hang is not.
-void open_and_read(const std::string& path) {
-  auto in = brickconv::open_netcdf(path, {});
-  if (!in.is_ok()) {
-    EXPECT_FALSE(in.status().message().empty());
-    return;
-  }
-  const brickfmt::Status s = drain(**in);
-  if (!s) {
-    EXPECT_FALSE(s.message().empty());
-  }
-}
-
 TEST(ImporterNetcdf, TruncatedAndGarbledFilesGiveErrors) {
   TempDir dir;
   for (int cmode : {0, NC_64BIT_OFFSET, NC_64BIT_DATA, NC_NETCDF4}) {
     SCOPED_TRACE(cmode);
     const std::string good = dir.file("good.nc");
     write_zyx(good, cmode, NC_INT, test_values<std::int32_t>(kNx * kNy * kNz));
+    const auto values = test_values<std::int32_t>(kNx * kNy * kNz);
     const auto bytes = read_file_bytes(good);
     // Every truncation of a classic file is an error (NetCDF-C itself would read zeros).
     if (cmode != NC_NETCDF4) {
       for (std::size_t cut = 0; cut < bytes.size(); cut += 7) {
         write_file(dir.file("cut.nc"), std::span(bytes).first(cut));
-        auto r = brickconv::open_netcdf(dir.file("cut.nc"), {});
+        auto r = brickconv::open_netcdf(brickconv::disk_files(), dir.file("cut.nc"), {});
         EXPECT_FALSE(r.is_ok()) << "truncated to " << cut << " of " << bytes.size() << " bytes";
       }
     }
-    fuzz_file(bytes, dir.file("bad.nc"), 150, open_and_read);
+    fuzz_file(
+        bytes, dir.file("bad.nc"), 150, [](const std::string& p) { return open_nc(p); }, native_bytes(values));
   }
 }
 

@@ -80,7 +80,7 @@ std::vector<std::byte> nifti_header(const NiftiSpec& s) {
 }
 
 auto opener(const std::string& path) {
-  return [path] { return brickconv::open_nifti(path, {}); };
+  return [path] { return brickconv::open_nifti(brickconv::disk_files(), path, {}); };
 }
 
 template <class T>
@@ -97,7 +97,7 @@ void check_type(int datatype, VoxelType type) {
         const std::string path = dir.file(gz ? "v.nii.gz" : "v.nii");
         write_file(path, gz ? gzip_bytes(file) : file);
         expect_volume(opener(path), native_bytes(values));
-        auto in = brickconv::open_nifti(path, {});
+        auto in = brickconv::open_nifti(brickconv::disk_files(), path, {});
         ASSERT_TRUE(in.is_ok()) << in.status().message();
         EXPECT_EQ((*in)->describe().type, type);
         EXPECT_EQ((*in)->describe().dims, (brickfmt::Vec3u{7, 5, 3}));
@@ -129,7 +129,7 @@ TEST(ImporterNifti, RgbAndRgbaAreInterleavedComponents) {
     const auto values = test_values<std::uint8_t>(7 * 5 * 3 * comps);
     write_file(dir.file("c.nii"), concat({nifti_header({.datatype = code}), to_bytes(values, false)}));
     expect_volume(opener(dir.file("c.nii")), native_bytes(values));
-    auto in = brickconv::open_nifti(dir.file("c.nii"), {});
+    auto in = brickconv::open_nifti(brickconv::disk_files(), dir.file("c.nii"), {});
     ASSERT_TRUE(in.is_ok());
     EXPECT_EQ((*in)->describe().components, comps);
   }
@@ -153,7 +153,7 @@ TEST(ImporterNifti, VectorComponentsAreInterleavedOnRead) {
         const std::string path = dir.file(gz ? "v.nii.gz" : "v.nii");
         write_file(path, gz ? gzip_bytes(file) : file);
         expect_volume(opener(path), native_bytes(interleaved));
-        auto in = brickconv::open_nifti(path, {});
+        auto in = brickconv::open_nifti(brickconv::disk_files(), path, {});
         ASSERT_TRUE(in.is_ok());
         EXPECT_EQ((*in)->describe().components, 3u);
       }
@@ -174,7 +174,7 @@ TEST(ImporterNifti, HeaderAndImagePairsAndOneSlice) {
   write_file(dir.file("q.img.gz"), gzip_bytes(to_bytes(values, true)));
   expect_volume(opener(dir.file("q.hdr.gz")), native_bytes(values));
   std::filesystem::remove(dir.file("p.img"));
-  auto in = brickconv::open_nifti(dir.file("p.hdr"), {});
+  auto in = brickconv::open_nifti(brickconv::disk_files(), dir.file("p.hdr"), {});
   ASSERT_FALSE(in.is_ok());
   EXPECT_EQ(in.status().code(), ErrorCode::kIo);
   EXPECT_NE(in.status().message().find("p.img"), std::string::npos);
@@ -182,7 +182,7 @@ TEST(ImporterNifti, HeaderAndImagePairsAndOneSlice) {
   const auto slice = test_values<std::uint16_t>(7 * 5);
   write_file(dir.file("s.nii"),
              concat({nifti_header({.dim = {2, 7, 5, 9, 9, 9, 9, 9}, .datatype = 512}), to_bytes(slice, false)}));
-  in = brickconv::open_nifti(dir.file("s.nii"), {});
+  in = brickconv::open_nifti(brickconv::disk_files(), dir.file("s.nii"), {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   EXPECT_EQ((*in)->describe().dims, (brickfmt::Vec3u{7, 5, 1}));
   expect_volume(opener(dir.file("s.nii")), native_bytes(slice));
@@ -200,7 +200,7 @@ TEST(ImporterNifti, GeometryAndRescaleMetadata) {
               .quatern = {0, 0, 1, 7, 8, 9},
               .srow = {{{0, -0.75, 0, 10}, {0.5, 0, 0, 20}, {0, 0, 2, 30}}}};
   write_file(dir.file("g.nii"), concat({nifti_header(s), data}));
-  auto in = brickconv::open_nifti(dir.file("g.nii"), {});
+  auto in = brickconv::open_nifti(brickconv::disk_files(), dir.file("g.nii"), {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   auto d = (*in)->describe();
   EXPECT_EQ(d.spacing, (brickfmt::Vec3d{0.5, 0.75, 2}));
@@ -216,7 +216,7 @@ TEST(ImporterNifti, GeometryAndRescaleMetadata) {
   s.slope = 1;
   s.inter = 0;
   write_file(dir.file("q.nii"), concat({nifti_header(s), data}));
-  in = brickconv::open_nifti(dir.file("q.nii"), {});
+  in = brickconv::open_nifti(brickconv::disk_files(), dir.file("q.nii"), {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   d = (*in)->describe();
   EXPECT_EQ(d.origin, (brickfmt::Vec3d{7, 8, 9}));
@@ -225,7 +225,7 @@ TEST(ImporterNifti, GeometryAndRescaleMetadata) {
 
   s = NiftiSpec{.pixdim = {1, 0, NAN, 3, 0, 0, 0, 0}};
   write_file(dir.file("z.nii"), concat({nifti_header(s), data}));
-  in = brickconv::open_nifti(dir.file("z.nii"), {});
+  in = brickconv::open_nifti(brickconv::disk_files(), dir.file("z.nii"), {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   EXPECT_EQ((*in)->describe().spacing, (brickfmt::Vec3d{1, 1, 3}));
   EXPECT_NE(meta((*in)->describe(), "spacing_warning").find("axis y"), std::string::npos);
@@ -254,7 +254,7 @@ TEST(ImporterNifti, MalformedInputsAreErrors) {
       {"negative", concat({nifti_header({.dim = {3, 7, -5, 3, 1, 1, 1, 1}}), data}), ErrorCode::kCorrupt, "dim[2]"},
       {"ndim", concat({nifti_header({.dim = {0, 7, 5, 3, 1, 1, 1, 1}}), data}), ErrorCode::kCorrupt, "dim[0]"},
       {"offset", concat({nifti_header({.vox_offset = 100}), data}), ErrorCode::kCorrupt, "vox_offset"},
-      {"overflow", nifti_header(big_dims), ErrorCode::kCorrupt, "extent"},
+      {"overflow", nifti_header(big_dims), ErrorCode::kCorrupt, "exceed the limit"},
       {"short", concat({nifti_header({}), std::vector<std::byte>(data.begin(), data.end() - 1)}), ErrorCode::kCorrupt,
        "456"},
       {"analyze", concat({nifti_header({.magic = std::string(4, '\0')}), data}), ErrorCode::kUnsupported, "magic"},
@@ -264,7 +264,7 @@ TEST(ImporterNifti, MalformedInputsAreErrors) {
     SCOPED_TRACE(c.name);
     const std::string path = dir.file(std::string(c.name) + (c.name == std::string("gzcut") ? ".nii.gz" : ".nii"));
     write_file(path, c.bytes);
-    auto in = brickconv::open_nifti(path, {});
+    auto in = brickconv::open_nifti(brickconv::disk_files(), path, {});
     brickfmt::Status s = in.is_ok() ? read_volume(**in, 1).status() : in.status();
     ASSERT_FALSE(s.is_ok());
     EXPECT_EQ(s.code(), c.code) << s.message();
@@ -314,7 +314,7 @@ TEST(ImporterNifti, ReadsFilesWrittenByNibabel) {
     SCOPED_TRACE(path);
     ++files;
     expect_volume(opener(path), read_file_bytes(path + ".expected"));
-    auto in = brickconv::open_nifti(path, {});
+    auto in = brickconv::open_nifti(brickconv::disk_files(), path, {});
     ASSERT_TRUE(in.is_ok()) << in.status().message();
     EXPECT_EQ((*in)->describe().spacing, (brickfmt::Vec3d{0.5, 0.75, 2}));
     EXPECT_EQ((*in)->describe().origin, (brickfmt::Vec3d{1, 2, 3}));

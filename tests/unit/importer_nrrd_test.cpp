@@ -13,7 +13,7 @@ using brickfmt::VoxelType;
 using namespace brickfmt_test;
 
 auto opener(const std::string& path) {
-  return [path] { return brickconv::open_nrrd(path, {}); };
+  return [path] { return brickconv::open_nrrd(brickconv::disk_files(), path, {}); };
 }
 
 std::string header(const std::string& type, const std::string& sizes, int dim, const std::string& encoding,
@@ -34,7 +34,7 @@ void check_attached(const std::string& nrrd_type, VoxelType type, bool big, std:
              concat({text_bytes(header(nrrd_type, sizes, comps > 1 ? 4 : 3, "raw", endian + kinds) + "\n"),
                      to_bytes(values, big)}));
   expect_volume(opener(dir.file("a.nrrd")), native_bytes(values));
-  auto in = brickconv::open_nrrd(dir.file("a.nrrd"), {});
+  auto in = brickconv::open_nrrd(brickconv::disk_files(), dir.file("a.nrrd"), {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   const auto& d = (*in)->describe();
   EXPECT_EQ(d.dims, (brickfmt::Vec3u{7, 5, 3}));
@@ -108,7 +108,7 @@ TEST(ImporterNrrd, AcceptsEveryTypeSpelling) {
   TempDir dir;
   for (const auto& [name, type] : spellings) {
     write_text(dir.file("t.nrrd"), header(name, "1 1 1", 3, "raw", "endian: little\n") + "\n01234567");
-    auto in = brickconv::open_nrrd(dir.file("t.nrrd"), {});
+    auto in = brickconv::open_nrrd(brickconv::disk_files(), dir.file("t.nrrd"), {});
     ASSERT_TRUE(in.is_ok()) << name << ": " << in.status().message();
     EXPECT_EQ((*in)->describe().type, type) << name;
   }
@@ -163,16 +163,16 @@ TEST(ImporterNrrd, ListAndPatternFileSets) {
     expect_volume(opener(dir.file(f)), native_bytes(values));
   }
   write_text(dir.file("short.nhdr"), header("ushort", "7 5 3", 3, "raw", e + "data file: s%d.raw 0 1 1\n"));
-  auto r = brickconv::open_nrrd(dir.file("short.nhdr"), {});
+  auto r = brickconv::open_nrrd(brickconv::disk_files(), dir.file("short.nhdr"), {});
   ASSERT_FALSE(r.is_ok());
   EXPECT_EQ(r.status().code(), ErrorCode::kCorrupt);
   write_text(dir.file("miss.nhdr"), header("ushort", "7 5 3", 3, "raw", e + "data file: s%d.raw 1 3 1\n"));
-  r = brickconv::open_nrrd(dir.file("miss.nhdr"), {});
+  r = brickconv::open_nrrd(brickconv::disk_files(), dir.file("miss.nhdr"), {});
   ASSERT_FALSE(r.is_ok());
   EXPECT_EQ(r.status().code(), ErrorCode::kIo);
   EXPECT_NE(r.status().message().find("s3.raw"), std::string::npos) << r.status().message();
   write_text(dir.file("fmt.nhdr"), header("ushort", "7 5 3", 3, "raw", e + "data file: s%s.raw 0 2 1\n"));
-  r = brickconv::open_nrrd(dir.file("fmt.nhdr"), {});
+  r = brickconv::open_nrrd(brickconv::disk_files(), dir.file("fmt.nhdr"), {});
   ASSERT_FALSE(r.is_ok());
   EXPECT_EQ(r.status().code(), ErrorCode::kUnsupported);
 }
@@ -196,7 +196,7 @@ TEST(ImporterNrrd, ByteSkipLineSkipAndDataAtEnd) {
     expect_volume(opener(dir.file(f)), native_bytes(values));
   }
   write_text(dir.file("bad.nhdr"), header("float", "7 5 3", 3, "gzip", e + "byte skip: -1\ndata file: skip.gz\n"));
-  auto r = brickconv::open_nrrd(dir.file("bad.nhdr"), {});
+  auto r = brickconv::open_nrrd(brickconv::disk_files(), dir.file("bad.nhdr"), {});
   ASSERT_FALSE(r.is_ok());
   EXPECT_EQ(r.status().code(), ErrorCode::kCorrupt);
 }
@@ -208,7 +208,7 @@ TEST(ImporterNrrd, GeometryAndMetadata) {
                     "space: left-posterior-superior\nspace directions: (0,2,0) (-3,0,0) (0,0,4)\n"
                     "space origin: (1.5,-2,3)\ncontent: phantom\npatient:=nobody\n#c\nunits:=HU\n") +
                  "\n" + std::string(24, 'x'));
-  auto in = brickconv::open_nrrd(dir.file("g.nrrd"), {});
+  auto in = brickconv::open_nrrd(brickconv::disk_files(), dir.file("g.nrrd"), {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   const auto& d = (*in)->describe();
   EXPECT_EQ(d.spacing, (brickfmt::Vec3d{2, 3, 4}));
@@ -221,31 +221,32 @@ TEST(ImporterNrrd, GeometryAndMetadata) {
 
   write_text(dir.file("s.nrrd"),
              header("uchar", "2 3 4", 3, "raw", "spacings: 0.5 0.25 nan\n") + "\n" + std::string(24, 'x'));
-  in = brickconv::open_nrrd(dir.file("s.nrrd"), {});
+  in = brickconv::open_nrrd(brickconv::disk_files(), dir.file("s.nrrd"), {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   EXPECT_EQ((*in)->describe().spacing, (brickfmt::Vec3d{0.5, 0.25, 1}));
   brickconv::ImportOptions o;
   o.spacing = brickfmt::Vec3d{1, 2, 3};
-  in = brickconv::open_nrrd(dir.file("s.nrrd"), o);
+  in = brickconv::open_nrrd(brickconv::disk_files(), dir.file("s.nrrd"), o);
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   EXPECT_EQ((*in)->describe().spacing, (brickfmt::Vec3d{1, 2, 3}));
   o = {};
   o.dims = brickfmt::Vec3u{2, 3, 5};
-  EXPECT_EQ(brickconv::open_nrrd(dir.file("s.nrrd"), o).status().code(), ErrorCode::kInvalidArgument);
+  EXPECT_EQ(brickconv::open_nrrd(brickconv::disk_files(), dir.file("s.nrrd"), o).status().code(),
+            ErrorCode::kInvalidArgument);
 }
 
 TEST(ImporterNrrd, TwoDimensionalImagesAndRgb) {
   TempDir dir;
   const auto gray = native_bytes(test_values<std::uint8_t>(7 * 5));
   write_file(dir.file("g.nrrd"), concat({text_bytes(header("uchar", "7 5", 2, "raw") + "\n"), gray}));
-  auto in = brickconv::open_nrrd(dir.file("g.nrrd"), {});
+  auto in = brickconv::open_nrrd(brickconv::disk_files(), dir.file("g.nrrd"), {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   EXPECT_EQ((*in)->describe().dims, (brickfmt::Vec3u{7, 5, 1}));
   expect_volume(opener(dir.file("g.nrrd")), gray);
   const auto rgb = native_bytes(test_values<std::uint8_t>(3 * 7 * 5));
   write_file(dir.file("c.nrrd"),
              concat({text_bytes(header("uchar", "3 7 5", 3, "raw", "kinds: RGB-color space space\n") + "\n"), rgb}));
-  in = brickconv::open_nrrd(dir.file("c.nrrd"), {});
+  in = brickconv::open_nrrd(brickconv::disk_files(), dir.file("c.nrrd"), {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   EXPECT_EQ((*in)->describe().dims, (brickfmt::Vec3u{7, 5, 1}));
   EXPECT_EQ((*in)->describe().components, 3u);
@@ -274,7 +275,7 @@ TEST(ImporterNrrd, MalformedInputsAreErrors) {
       {"sizes", header("uchar", "7 5", 3, "raw") + "\n", ErrorCode::kCorrupt, "sizes"},
       {"zero", header("uchar", "7 0 3", 3, "raw") + "\n", ErrorCode::kCorrupt, "7x0x3"},
       {"overflow", header("uchar", "2147483648 2147483648 2147483648", 3, "raw") + "\n", ErrorCode::kCorrupt, "limit"},
-      {"huge", header("uchar", "99999999999 1 1", 3, "raw") + "\n", ErrorCode::kCorrupt, "extent"},
+      {"huge", header("uchar", "9999999999999 1 1", 3, "raw") + "\n", ErrorCode::kCorrupt, "extent"},
       {"short", header("short", "7 5 3", 3, "raw", e) + "\n" + std::string(200, 'x'), ErrorCode::kCorrupt, "210"},
       {"endian", header("short", "1 1 1", 3, "raw") + "\nxx", ErrorCode::kCorrupt, "endian"},
       {"bzip2", header("uchar", "1 1 1", 3, "bzip2") + "\nx", ErrorCode::kUnsupported, "bzip2"},
@@ -297,7 +298,7 @@ TEST(ImporterNrrd, MalformedInputsAreErrors) {
     SCOPED_TRACE(c.name);
     const std::string path = dir.file(std::string(c.name) + ".nrrd");
     write_text(path, c.text);
-    auto in = brickconv::open_nrrd(path, {});
+    auto in = brickconv::open_nrrd(brickconv::disk_files(), path, {});
     brickfmt::Status s = in.is_ok() ? read_volume(**in, 1).status() : in.status();
     ASSERT_FALSE(s.is_ok());
     EXPECT_EQ(s.code(), c.code) << s.message();
@@ -328,7 +329,7 @@ TEST(ImporterNrrd, ReadsFilesWrittenByUnu) {
                           dir.file(s.name) + q),
               0);
     expect_volume(opener(dir.file(s.name)), native_bytes(values));
-    auto in = brickconv::open_nrrd(dir.file(s.name), {});
+    auto in = brickconv::open_nrrd(brickconv::disk_files(), dir.file(s.name), {});
     ASSERT_TRUE(in.is_ok());
     EXPECT_EQ((*in)->describe().spacing, (brickfmt::Vec3d{0.5, 0.75, 2}));
   }
@@ -341,7 +342,7 @@ TEST(ImporterNrrd, ReadsFilesWrittenByUnu) {
                         q + dir.file("vec.nhdr") + q),
             0);
   expect_volume(opener(dir.file("vec.nhdr")), native_bytes(vec));
-  auto in = brickconv::open_nrrd(dir.file("vec.nhdr"), {});
+  auto in = brickconv::open_nrrd(brickconv::disk_files(), dir.file("vec.nhdr"), {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   EXPECT_EQ((*in)->describe().components, 3u);
   EXPECT_EQ((*in)->describe().spacing, (brickfmt::Vec3d{1, 2, 3}));

@@ -32,8 +32,8 @@ void check_round_trip(VoxelType type, brickfmt::Vec3u dims, std::uint32_t comps,
   const std::string path = dir.file("v.raw");
   write_file(path, to_bytes(values, big));
   const auto options = raw_options(dims, type, comps, big);
-  expect_volume([&] { return brickconv::open_raw(path, options); }, native_bytes(values));
-  auto in = brickconv::open_raw(path, options);
+  expect_volume([&] { return brickconv::open_raw(brickconv::disk_files(), path, options); }, native_bytes(values));
+  auto in = brickconv::open_raw(brickconv::disk_files(), path, options);
   ASSERT_TRUE(in.is_ok());
   EXPECT_EQ((*in)->describe().dims, dims);
   EXPECT_EQ((*in)->describe().type, type);
@@ -73,8 +73,8 @@ TEST(ImporterRaw, OffsetSkipsHeaderAndSpacingIsTaken) {
   auto o = raw_options({7, 5, 3}, VoxelType::kI16, 1, true);
   o.offset = 17;
   o.spacing = brickfmt::Vec3d{0.5, 0.25, 2.0};
-  expect_volume([&] { return brickconv::open_raw(path, o); }, native_bytes(values));
-  auto in = brickconv::open_raw(path, o);
+  expect_volume([&] { return brickconv::open_raw(brickconv::disk_files(), path, o); }, native_bytes(values));
+  auto in = brickconv::open_raw(brickconv::disk_files(), path, o);
   ASSERT_TRUE(in.is_ok());
   EXPECT_EQ((*in)->describe().spacing, (brickfmt::Vec3d{0.5, 0.25, 2.0}));
   EXPECT_EQ(meta((*in)->describe(), "raw_header_bytes"), "17");
@@ -84,13 +84,13 @@ TEST(ImporterRaw, MissingDimsOrTypeNamesTheFlags) {
   TempDir dir;
   write_text(dir.file("x.raw"), "0123456789");
   ImportOptions o;
-  auto r = brickconv::open_raw(dir.file("x.raw"), o);
+  auto r = brickconv::open_raw(brickconv::disk_files(), dir.file("x.raw"), o);
   ASSERT_FALSE(r.is_ok());
   EXPECT_EQ(r.status().code(), ErrorCode::kInvalidArgument);
   EXPECT_NE(r.status().message().find("--dims"), std::string::npos) << r.status().message();
   EXPECT_NE(r.status().message().find("--type"), std::string::npos) << r.status().message();
   o.dims = brickfmt::Vec3u{2, 5, 1};
-  r = brickconv::open_raw(dir.file("x.raw"), o);
+  r = brickconv::open_raw(brickconv::disk_files(), dir.file("x.raw"), o);
   ASSERT_FALSE(r.is_ok());
   EXPECT_NE(r.status().message().find("--type"), std::string::npos) << r.status().message();
 }
@@ -99,14 +99,14 @@ TEST(ImporterRaw, ShortFileGivesBothSizes) {
   TempDir dir;
   write_file(dir.file("s.raw"), to_bytes(test_values<std::uint16_t>(100), false));
   auto o = raw_options({7, 5, 3}, VoxelType::kU16);  // needs 210 bytes, file has 200
-  auto r = brickconv::open_raw(dir.file("s.raw"), o);
+  auto r = brickconv::open_raw(brickconv::disk_files(), dir.file("s.raw"), o);
   ASSERT_FALSE(r.is_ok());
   EXPECT_EQ(r.status().code(), ErrorCode::kCorrupt);
   EXPECT_NE(r.status().message().find("200"), std::string::npos) << r.status().message();
   EXPECT_NE(r.status().message().find("210"), std::string::npos) << r.status().message();
   o.dims = brickfmt::Vec3u{10, 10, 1};
   o.offset = 1;  // 201 > 200
-  r = brickconv::open_raw(dir.file("s.raw"), o);
+  r = brickconv::open_raw(brickconv::disk_files(), dir.file("s.raw"), o);
   ASSERT_FALSE(r.is_ok());
   EXPECT_NE(r.status().message().find("201"), std::string::npos) << r.status().message();
 }
@@ -116,18 +116,18 @@ TEST(ImporterRaw, BadDimsAndComponentsAreInvalidArguments) {
   write_text(dir.file("x.raw"), "0123456789");
   for (brickfmt::Vec3u dims :
        {brickfmt::Vec3u{0, 1, 1}, brickfmt::Vec3u{1u << 31, 1u << 31, 1u << 31}, brickfmt::Vec3u{~0ull, 2, 2}}) {
-    auto r = brickconv::open_raw(dir.file("x.raw"), raw_options(dims, VoxelType::kU8));
+    auto r = brickconv::open_raw(brickconv::disk_files(), dir.file("x.raw"), raw_options(dims, VoxelType::kU8));
     ASSERT_FALSE(r.is_ok());
     EXPECT_EQ(r.status().code(), ErrorCode::kInvalidArgument) << r.status().message();
   }
-  auto r = brickconv::open_raw(dir.file("x.raw"), raw_options({1, 1, 1}, VoxelType::kU8, 5));
+  auto r = brickconv::open_raw(brickconv::disk_files(), dir.file("x.raw"), raw_options({1, 1, 1}, VoxelType::kU8, 5));
   ASSERT_FALSE(r.is_ok());
   EXPECT_EQ(r.status().code(), ErrorCode::kInvalidArgument);
 }
 
 TEST(ImporterRaw, MissingFileIsAnIoError) {
   TempDir dir;
-  auto r = brickconv::open_raw(dir.file("none.raw"), raw_options({1, 1, 1}, VoxelType::kU8));
+  auto r = brickconv::open_raw(brickconv::disk_files(), dir.file("none.raw"), raw_options({1, 1, 1}, VoxelType::kU8));
   ASSERT_FALSE(r.is_ok());
   EXPECT_EQ(r.status().code(), ErrorCode::kIo);
   EXPECT_NE(r.status().message().find("none.raw"), std::string::npos);
@@ -136,7 +136,7 @@ TEST(ImporterRaw, MissingFileIsAnIoError) {
 TEST(ImporterRaw, BadSlabRequestsAreRejected) {
   TempDir dir;
   write_file(dir.file("v.raw"), to_bytes(test_values<std::uint8_t>(7 * 5 * 3), false));
-  auto in = brickconv::open_raw(dir.file("v.raw"), raw_options({7, 5, 3}, VoxelType::kU8));
+  auto in = brickconv::open_raw(brickconv::disk_files(), dir.file("v.raw"), raw_options({7, 5, 3}, VoxelType::kU8));
   ASSERT_TRUE(in.is_ok());
   std::vector<std::byte> buf(35);
   EXPECT_EQ((*in)->read_slab(3, 1, buf).code(), ErrorCode::kInvalidArgument);

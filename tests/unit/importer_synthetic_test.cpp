@@ -21,13 +21,13 @@ auto opener(const std::string& spec, std::uint32_t threads = 0) {
   return [spec, threads] {
     brickconv::ImportOptions o;
     o.threads = threads;
-    return brickconv::open_synthetic(spec, o);
+    return brickconv::open_synthetic(brickconv::disk_files(), spec, o);
   };
 }
 
 template <class T>
 std::vector<T> read_all_as(const std::string& spec) {
-  auto in = brickconv::open_synthetic(spec, {});
+  auto in = brickconv::open_synthetic(brickconv::disk_files(), spec, {});
   EXPECT_TRUE(in.is_ok()) << in.status().message();
   if (!in.is_ok()) return {};
   auto bytes = read_volume(**in, 1 << 20);
@@ -51,7 +51,7 @@ TEST(ImporterSynthetic, RampIsExactAndWraps) {
   EXPECT_EQ(slice[34], 34);
   const auto f32 = read_all_as<float>("synth:ramp:7x5x3:f32");
   EXPECT_EQ(f32[104], 104.0f);
-  auto in = brickconv::open_synthetic("synth:ramp:7x5x3", {});
+  auto in = brickconv::open_synthetic(brickconv::disk_files(), "synth:ramp:7x5x3", {});
   ASSERT_TRUE(in.is_ok());
   EXPECT_EQ((*in)->describe().type, VoxelType::kU16);  // the default TYPE
   EXPECT_EQ(meta((*in)->describe(), "source_format"), "synthetic");
@@ -107,7 +107,7 @@ TEST(ImporterSynthetic, ShapesLookLikeTheirNames) {
   EXPECT_GT(soft, static_cast<int>(ct.size() / 5));
   EXPECT_GT(lung, static_cast<int>(ct.size() / 50));
   EXPECT_GT(bone, 0);
-  auto u16 = brickconv::open_synthetic("synth:ct:8x8x8:u16", {});
+  auto u16 = brickconv::open_synthetic(brickconv::disk_files(), "synth:ct:8x8x8:u16", {});
   ASSERT_TRUE(u16.is_ok());
   EXPECT_EQ(meta((*u16)->describe(), "rescale_intercept"), "-1024");
 
@@ -118,7 +118,7 @@ TEST(ImporterSynthetic, ShapesLookLikeTheirNames) {
 }
 
 TEST(ImporterSynthetic, HugeVolumesNeedOnlySlabMemory) {
-  auto in = brickconv::open_synthetic("synth:ramp:2048x2048x2048:u64", {});
+  auto in = brickconv::open_synthetic(brickconv::disk_files(), "synth:ramp:2048x2048x2048:u64", {});
   ASSERT_TRUE(in.is_ok()) << in.status().message();
   EXPECT_EQ((*in)->describe().dims, (brickfmt::Vec3u{2048, 2048, 2048}));
   std::vector<std::byte> slice(2048ull * 2048 * 8);
@@ -126,25 +126,26 @@ TEST(ImporterSynthetic, HugeVolumesNeedOnlySlabMemory) {
   std::uint64_t last;
   std::memcpy(&last, slice.data() + slice.size() - 8, 8);
   EXPECT_EQ(last, 2048ull * 2048 * 2048 - 1);
-  auto bulb = brickconv::open_synthetic("synth:mandelbulb:2048x2048x2048:u16", {});
+  auto bulb = brickconv::open_synthetic(brickconv::disk_files(), "synth:mandelbulb:2048x2048x2048:u16", {});
   ASSERT_TRUE(bulb.is_ok());
 }
 
 TEST(ImporterSynthetic, BadSpecsAreInvalidArguments) {
   for (const char* spec : {"synth:", "synth:torus:4x4x4", "synth:ramp:4x4", "synth:ramp:4x4x0", "synth:ramp:4xx4",
-                           "synth:ramp:4x4x4:u12", "synth:ramp:4x4x4:u8:extra", "synth:ramp:3000000000x1x1",
+                           "synth:ramp:4x4x4:u12", "synth:ramp:4x4x4:u8:extra", "synth:ramp:2000000000000x1x1",
                            "synth:ramp:2000000000x2000000000x2000000000", "ramp:4x4x4"}) {
     SCOPED_TRACE(spec);
-    auto in = brickconv::open_synthetic(spec, {});
+    auto in = brickconv::open_synthetic(brickconv::disk_files(), spec, {});
     ASSERT_FALSE(in.is_ok());
     EXPECT_EQ(in.status().code(), ErrorCode::kInvalidArgument) << in.status().message();
   }
   brickconv::ImportOptions o;
   o.type = VoxelType::kF32;
-  auto in = brickconv::open_synthetic("synth:sphere:4x4x4", o);
+  auto in = brickconv::open_synthetic(brickconv::disk_files(), "synth:sphere:4x4x4", o);
   ASSERT_TRUE(in.is_ok());
   EXPECT_EQ((*in)->describe().type, VoxelType::kF32);
-  EXPECT_EQ(brickconv::open_synthetic("synth:sphere:4x4x4:u8", o).status().code(), ErrorCode::kInvalidArgument);
+  EXPECT_EQ(brickconv::open_synthetic(brickconv::disk_files(), "synth:sphere:4x4x4:u8", o).status().code(),
+            ErrorCode::kInvalidArgument);
   o = {};
   o.spacing = brickfmt::Vec3d{0.5, 0.5, 2};
   in = brickconv::open_volume("synth:sphere:4x4x4", "", o);

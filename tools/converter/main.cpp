@@ -24,6 +24,7 @@ struct Args {
   std::int64_t time = -1;
   bool rescale = false;
   std::string series;  // DICOM: Series Instance UID or N in the listing
+  bool allow_missing_slices = false;
   std::string dims, type, endian, spacing;
   std::uint32_t components = 0;
   std::uint64_t offset = 0;
@@ -89,6 +90,10 @@ int main(int argc, char** argv) {
   dicom->add_option("--series", a.series,
                     "the series to convert: its Series Instance UID, or N as listed when the input holds several\n"
                     "(default: the largest; the choice is printed as a warning)");
+  dicom->add_flag("--allow-missing-slices", a.allow_missing_slices,
+                  "convert the series even when a file that may hold one of its slices cannot be read, or its\n"
+                  "slice positions show whole slices missing (default: an error; the volume then has the slices\n"
+                  "there are, evenly spaced, so positions beyond a gap are off)");
   auto* raw = app.add_option_group("raw input", "for headerless input (and overriding headers)");
   raw->add_option("--dims", a.dims, "X,Y,Z voxels");
   raw->add_option("--type", a.type, "u8 i8 u16 i16 u32 i32 u64 i64 f32 f64 (or uint16, float32, ...)");
@@ -138,6 +143,7 @@ int main(int argc, char** argv) {
   if (a.time >= 0) io.time_index = static_cast<std::uint64_t>(a.time);
   io.rescale = a.rescale;
   io.series = a.series;
+  io.allow_missing_slices = a.allow_missing_slices;
   if (!a.dims.empty()) {
     io.dims = parse_vec3u(a.dims, false);
     if (!io.dims) return usage_error("--dims must be X,Y,Z, got '" + a.dims + "'");

@@ -6,8 +6,10 @@
 #include <cstdint>
 #include <cstring>
 #include <type_traits>
+#include <utility>
 
 #include "brickfmt/types.hpp"
+#include "brickfmt/voxel_dispatch.hpp"
 
 namespace brickfmt::detail {
 
@@ -109,32 +111,11 @@ inline bool is_nan(T v) {
   }
 }
 
-// Calls f(T{}) with the C++ type of `t`.
+// Calls f(T{}) with the C++ type of `t`: the public brickfmt::visit_voxel_type,
+// under the name the library's sources use.
 template <class F>
 decltype(auto) dispatch_voxel_type(VoxelType t, F&& f) {
-  switch (t) {
-    case VoxelType::kU8:
-      return f(std::uint8_t{});
-    case VoxelType::kI8:
-      return f(std::int8_t{});
-    case VoxelType::kU16:
-      return f(std::uint16_t{});
-    case VoxelType::kI16:
-      return f(std::int16_t{});
-    case VoxelType::kU32:
-      return f(std::uint32_t{});
-    case VoxelType::kI32:
-      return f(std::int32_t{});
-    case VoxelType::kU64:
-      return f(std::uint64_t{});
-    case VoxelType::kI64:
-      return f(std::int64_t{});
-    case VoxelType::kF32:
-      return f(float{});
-    case VoxelType::kF64:
-      return f(double{});
-  }
-  return f(std::uint8_t{});
+  return visit_voxel_type(t, std::forward<F>(f));
 }
 
 }  // namespace brickfmt::detail

@@ -1,10 +1,11 @@
-// Where an importer's voxel bytes come from: files read with pread, zlib/gzip
-// streams inflated forwards, ASCII numbers parsed forwards, and volumes split
-// across many files. Importers describe the data as ChunkSpecs; ChunkedData
-// turns them into one logical byte stream read by position.
+// Where an importer's voxel bytes come from: byte sources (byte_source.hpp)
+// read by position, zlib/gzip streams inflated forwards, ASCII numbers parsed
+// forwards, and volumes split across many files. Importers describe the data
+// as ChunkSpecs; ChunkedData turns them into one logical byte stream read by
+// position, opening each chunk's file through the importer's InputFiles.
 //
 //   ChunkSpec c{.path = data_path, .encoding = Encoding::kDeflate, .file_offset = 0};
-//   BRICKFMT_ASSIGN_OR_RETURN(ChunkedData data, ChunkedData::open({c}, total_bytes, type));
+//   BRICKFMT_ASSIGN_OR_RETURN(ChunkedData data, ChunkedData::open(files, {c}, total_bytes, type));
 //   BRICKFMT_RETURN_IF_ERROR(data.read(z0 * slice_bytes, out));
 #pragma once
 
@@ -20,41 +21,14 @@
 
 #include "brickfmt/status.hpp"
 #include "brickfmt/types.hpp"
+#include "byte_source.hpp"
 
 namespace brickconv::detail {
 
-// A read-only file with its size taken once at open. Movable, closes itself.
-class FileHandle {
- public:
-  // Errors: kIo (missing, unreadable, a directory).
-  static brickfmt::Result<FileHandle> open(const std::string& path);
-  FileHandle() = default;
-  FileHandle(FileHandle&& other) noexcept;
-  FileHandle& operator=(FileHandle&& other) noexcept;
-  FileHandle(const FileHandle&) = delete;
-  FileHandle& operator=(const FileHandle&) = delete;
-  ~FileHandle();
-
-  const std::string& path() const { return path_; }
-  std::uint64_t size() const { return size_; }
-  // Exactly out.size() bytes at `offset`. Errors: kIo, kCorrupt (file too short).
-  brickfmt::Status read_exact(std::uint64_t offset, std::span<std::byte> out) const;
-  // Up to out.size() bytes; 0 only at end of file. Errors: kIo.
-  brickfmt::Result<std::size_t> read_some(std::uint64_t offset, std::span<std::byte> out) const;
-
- private:
-  int fd_ = -1;
-  std::string path_;
-  std::uint64_t size_ = 0;
-};
-
-// The first `max_bytes` of a file (fewer at end of file).
-brickfmt::Result<std::string> read_file_head(const std::string& path, std::size_t max_bytes);
-
 // Reads a text header in growing blocks until `find_end` returns the header's
-// length, the file ends, or kMaxHeaderBytes pass (kCorrupt). Returns the header text.
+// length, the source ends, or kMaxHeaderBytes pass (kCorrupt). Returns the header text.
 brickfmt::Result<std::string> read_header_text(
-    const std::string& path, const std::function<std::optional<std::size_t>(std::string_view)>& find_end);
+    const ByteSource& source, const std::function<std::optional<std::size_t>(std::string_view)>& find_end);
 
 enum class Encoding {
   kRaw,      // bytes as stored
@@ -75,39 +49,35 @@ struct ChunkSpec {
 // A stream of decoded bytes, read by position. Streams (deflate, text) read
 // forwards cheaply; a position behind the last read restarts them from the
 // beginning of the file (correct, slow, never needed by the builder).
-class ByteSource {
+class DecodedStream {
  public:
-  virtual ~ByteSource() = default;
+  virtual ~DecodedStream() = default;
   virtual brickfmt::Status read(std::uint64_t pos, std::span<std::byte> out) = 0;
 };
 
 // Opens one chunk holding `length` decoded bytes. Raw chunks are checked
 // against the file size here, before any data are read. `text_type` says how
 // kText values are converted (to native byte order).
-brickfmt::Result<std::unique_ptr<ByteSource>> open_chunk(const ChunkSpec& spec, std::uint64_t length,
-                                                         brickfmt::VoxelType text_type);
+brickfmt::Result<std::unique_ptr<DecodedStream>> open_chunk(const InputFiles& files, const ChunkSpec& spec,
+                                                            std::uint64_t length, brickfmt::VoxelType text_type);
 
 // Chunks of `chunk_bytes` decoded bytes each, concatenated into one stream.
-// Only the chunk being read holds an open file.
+// Only the chunk being read holds an open source.
 class ChunkedData {
  public:
   // Opens every chunk once to check it (files exist; raw ones are long enough).
-  static brickfmt::Result<ChunkedData> open(std::vector<ChunkSpec> chunks, std::uint64_t chunk_bytes,
+  static brickfmt::Result<ChunkedData> open(FilesPtr files, std::vector<ChunkSpec> chunks, std::uint64_t chunk_bytes,
                                             brickfmt::VoxelType text_type);
   // Errors: kIo, kCorrupt (short, undecodable), kInvalidArgument (past the end).
   brickfmt::Status read(std::uint64_t pos, std::span<std::byte> out);
 
  private:
+  FilesPtr files_;
   std::vector<ChunkSpec> chunks_;
   std::uint64_t chunk_bytes_ = 0;
   brickfmt::VoxelType text_type_ = brickfmt::VoxelType::kU8;
   std::size_t current_ = 0;
-  std::unique_ptr<ByteSource> source_;  // chunk current_, or null
+  std::unique_ptr<DecodedStream> source_;  // chunk current_, or null
 };
-
-// read_slab for data stored x fastest with components interleaved: checks the
-// request, reads the slab's bytes and swaps them to native order when `swap`.
-brickfmt::Status read_interleaved_slab(ChunkedData& data, const brickfmt::VolumeDesc& desc, bool swap, std::uint64_t z0,
-                                       std::uint64_t nz, std::span<std::byte> out);
 
 }  // namespace brickconv::detail

@@ -117,6 +117,12 @@ std::string format_dims(const brickfmt::Vec3u& d) {
   return std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]);
 }
 
+std::string clip_text(std::string s) {
+  constexpr std::size_t kMaxMetadataText = 4096;
+  if (s.size() > kMaxMetadataText) s = s.substr(0, kMaxMetadataText) + "...";
+  return s;
+}
+
 std::string base_name(const std::string& path) { return std::filesystem::path(path).filename().string(); }
 
 std::string resolve_beside(const std::string& header_path, const std::string& name) {
@@ -199,13 +205,13 @@ Result<std::vector<std::string>> expand_file_pattern(const std::string& header_p
 
 Status check_volume_size(const std::string& path, const brickfmt::Vec3u& dims, std::size_t voxel_bytes) {
   for (std::uint64_t d : dims) {
-    if (d == 0 || d > kMaxAxisExtent)
+    if (d == 0 || d > brickfmt::kMaxAxisExtent)
       return brickfmt::corrupt("'" + path + "': dimensions " + format_dims(dims) + ": every extent must be 1.." +
-                               std::to_string(kMaxAxisExtent));
+                               std::to_string(brickfmt::kMaxAxisExtent));
   }
-  // Each factor is <= 2^31, so the first product cannot overflow; check the rest.
-  const std::uint64_t xy = dims[0] * dims[1];
-  if (xy > kMaxVolumeBytes / dims[2] || xy * dims[2] > kMaxVolumeBytes / voxel_bytes)
+  // Each product is checked against the limit before it is formed, so none overflows.
+  const std::uint64_t limit = kMaxVolumeBytes / std::max<std::size_t>(voxel_bytes, 1);
+  if (dims[0] > limit / dims[1] || dims[0] * dims[1] > limit / dims[2])
     return brickfmt::corrupt("'" + path + "': dimensions " + format_dims(dims) + " of " + std::to_string(voxel_bytes) +
                              "-byte voxels exceed the limit of " + std::to_string(kMaxVolumeBytes) + " bytes");
   return Status::ok();

@@ -15,15 +15,17 @@
 #include <string_view>
 #include <vector>
 
+#include "brickfmt/geometry.hpp"
 #include "brickfmt/status.hpp"
 #include "brickfmt/types.hpp"
 #include "volume_input.hpp"
 
 namespace brickconv::detail {
 
-// Limits on what a header may declare. Generous for real data (2^31 voxels per
-// axis, 2^52 bytes in all), but they keep every size product far from overflow.
-inline constexpr std::uint64_t kMaxAxisExtent = std::uint64_t{1} << 31;
+// Limits on what a header may declare. Extents per axis are the format's own
+// (brickfmt::kMaxAxisExtent, 2^40: an importer accepts every volume a .brick
+// file can hold); the bytes in all are bounded too, so that every size product
+// (dims x voxel bytes) stays far from overflow.
 inline constexpr std::uint64_t kMaxVolumeBytes = std::uint64_t{1} << 52;
 // Headers are small; anything larger is not a header (LIST forms need room).
 inline constexpr std::size_t kMaxHeaderBytes = std::size_t{16} << 20;
@@ -52,6 +54,9 @@ std::string format_double(double v);
 std::string format_doubles(std::span<const double> v);
 // "7x5x3".
 std::string format_dims(const brickfmt::Vec3u& dims);
+// Metadata values from files are cut at 4096 characters (with "..."): a
+// header may carry megabytes of text (attributes, descriptions).
+std::string clip_text(std::string s);
 
 // --- paths --------------------------------------------------------------
 std::string base_name(const std::string& path);
@@ -66,7 +71,7 @@ brickfmt::Result<std::vector<std::string>> expand_file_pattern(const std::string
                                                                std::int64_t step);
 
 // --- volume checks ------------------------------------------------------
-// Every extent in 1..kMaxAxisExtent and the byte size within kMaxVolumeBytes.
+// Every extent in 1..brickfmt::kMaxAxisExtent and the byte size within kMaxVolumeBytes.
 brickfmt::Status check_volume_size(const std::string& path, const brickfmt::Vec3u& dims, std::size_t voxel_bytes);
 // Spacing must be finite and > 0: takes |s|, replaces 0 or non-finite by 1 and
 // records why under "spacing_warning". Non-finite origins become 0 likewise.

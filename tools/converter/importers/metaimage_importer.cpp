@@ -7,6 +7,7 @@
 #include <cmath>
 #include <optional>
 
+#include "chunked_input.hpp"
 #include "data_source.hpp"
 #include "importer_common.hpp"
 #include "importers.hpp"
@@ -17,22 +18,6 @@ namespace {
 using brickfmt::Status;
 using brickfmt::VoxelType;
 using namespace detail;
-
-class MetaImageInput final : public VolumeInput {
- public:
-  MetaImageInput(brickfmt::VolumeDesc desc, ChunkedData data, bool swap)
-      : desc_(std::move(desc)), data_(std::move(data)), swap_(swap) {}
-  std::string_view format_name() const override { return "metaimage"; }
-  const brickfmt::VolumeDesc& describe() const override { return desc_; }
-  Status read_slab(std::uint64_t z0, std::uint64_t nz, std::span<std::byte> out) override {
-    return read_interleaved_slab(data_, desc_, swap_, z0, nz, out);
-  }
-
- private:
-  brickfmt::VolumeDesc desc_;
-  ChunkedData data_;
-  bool swap_;
-};
 
 std::optional<VoxelType> parse_met_type(std::string_view name) {
   struct Name {
@@ -166,30 +151,24 @@ Status parse_header(const std::string& path, std::string_view text, MetaHeader& 
   return Status::ok();
 }
 
-}  // namespace
-
-bool probe_metaimage(const std::string& path, std::span<const std::byte> head) {
-  if (ends_with_ci(path, ".mha") || ends_with_ci(path, ".mhd")) return true;
-  const std::string_view t(reinterpret_cast<const char*>(head.data()), head.size());
-  // Headers written by MetaIO start with ObjectType or NDims.
-  const std::string_view first = trim(t.substr(0, t.find('\n')));
-  return first.starts_with("ObjectType") || first.starts_with("NDims");
+// Reads and parses the header; a LIST's file names follow it, so the whole
+// file is then header. Sets `header_bytes` to where LOCAL data begin.
+Status read_meta_header(const ByteSource& file, const std::string& path, MetaHeader& h, std::size_t& header_bytes) {
+  BRICKFMT_ASSIGN_OR_RETURN(std::string text, read_header_text(file, find_header_end));
+  header_bytes = text.size();
+  BRICKFMT_RETURN_IF_ERROR(parse_header(path, text, h));
+  const auto toks = split_ws(h.data_file);
+  if (toks.empty()) return brickfmt::corrupt("MetaImage header '" + path + "': ElementDataFile is empty");
+  if (toks[0] != "LIST") return Status::ok();
+  BRICKFMT_ASSIGN_OR_RETURN(text, read_head(file, kMaxHeaderBytes + 1));
+  if (text.size() > kMaxHeaderBytes)
+    return brickfmt::corrupt("MetaImage header '" + path + "': LIST longer than the header limit");
+  h = MetaHeader{};
+  return parse_header(path, text, h);
 }
 
-OpenResult open_metaimage(const std::string& path, const ImportOptions& options) {
-  BRICKFMT_ASSIGN_OR_RETURN(std::string text, read_header_text(path, find_header_end));
-  const std::size_t header_bytes = text.size();
-  MetaHeader h;
-  BRICKFMT_RETURN_IF_ERROR(parse_header(path, text, h));
-  const std::string where = "MetaImage header '" + path + "': ";
-  const auto toks = split_ws(h.data_file);
-  if (toks.empty()) return brickfmt::corrupt(where + "ElementDataFile is empty");
-  if (toks[0] == "LIST") {  // the file names follow: the rest of the file is header
-    BRICKFMT_ASSIGN_OR_RETURN(text, read_file_head(path, kMaxHeaderBytes + 1));
-    if (text.size() > kMaxHeaderBytes) return brickfmt::corrupt(where + "LIST longer than the header limit");
-    h = MetaHeader{};
-    BRICKFMT_RETURN_IF_ERROR(parse_header(path, text, h));
-  }
+// The fields the volume needs are there, with one value per axis.
+Status check_fields(const std::string& where, const MetaHeader& h) {
   if (h.ndims == 0 || h.dim_size.empty() || !h.type)
     return brickfmt::corrupt(where + "needs NDims, DimSize and ElementType");
   const std::size_t nd = static_cast<std::size_t>(h.ndims);
@@ -199,18 +178,21 @@ OpenResult open_metaimage(const std::string& path, const ImportOptions& options)
   if (nd == 4 && h.dim_size[3] != 1)
     return brickfmt::unsupported(where + "4-D images are supported only with one time point (DimSize[3] = " +
                                  std::to_string(h.dim_size[3]) + ")");
-  auto check_len = [&](const std::vector<double>& v, const char* name) -> Status {
-    if (!v.empty() && v.size() < std::min<std::size_t>(nd, 3))
-      return brickfmt::corrupt(where + name + " has " + std::to_string(v.size()) + " values for NDims " +
+  const std::pair<const std::vector<double>*, const char*> per_axis[] = {
+      {&h.spacing, "ElementSpacing"}, {&h.element_size, "ElementSize"}, {&h.origin, "Offset"}};
+  for (const auto& [v, name] : per_axis) {
+    if (!v->empty() && v->size() < std::min<std::size_t>(nd, 3))
+      return brickfmt::corrupt(where + name + " has " + std::to_string(v->size()) + " values for NDims " +
                                std::to_string(nd));
-    return Status::ok();
-  };
-  BRICKFMT_RETURN_IF_ERROR(check_len(h.spacing, "ElementSpacing"));
-  BRICKFMT_RETURN_IF_ERROR(check_len(h.element_size, "ElementSize"));
-  BRICKFMT_RETURN_IF_ERROR(check_len(h.origin, "Offset"));
+  }
   if (!h.matrix.empty() && h.matrix.size() != nd * nd)
     return brickfmt::corrupt(where + "TransformMatrix needs " + std::to_string(nd * nd) + " values");
+  if (h.compressed && !h.binary) return brickfmt::corrupt(where + "CompressedData with BinaryData = False");
+  return Status::ok();
+}
 
+brickfmt::VolumeDesc describe_volume(const MetaHeader& h) {
+  const std::size_t nd = static_cast<std::size_t>(h.ndims);
   brickfmt::VolumeDesc desc;
   desc.type = *h.type;
   desc.components = h.channels;
@@ -220,34 +202,37 @@ OpenResult open_metaimage(const std::string& path, const ImportOptions& options)
     if (i < spacing.size() && i < nd) desc.spacing[i] = spacing[i];
     if (i < h.origin.size() && i < nd) desc.origin[i] = h.origin[i];
   }
-  BRICKFMT_RETURN_IF_ERROR(check_volume_size(path, desc.dims, desc.voxel_bytes()));
-  if (h.compressed && !h.binary) return brickfmt::corrupt(where + "CompressedData with BinaryData = False");
-  const Encoding enc = h.compressed ? Encoding::kDeflate : h.binary ? Encoding::kRaw : Encoding::kText;
+  return desc;
+}
 
-  // Data files: LOCAL, LIST [nD], pattern min max step [subdim], or one name.
+// An optional "file dimension" token ("2" or "2D"); `fallback` when absent.
+brickfmt::Result<std::size_t> file_dimension(const std::string& where, const std::vector<std::string_view>& toks,
+                                             std::size_t at, std::size_t fallback) {
+  if (toks.size() <= at) return fallback;
+  const std::string_view t = toks[at];
+  auto v = parse_uint(ends_with_ci(t, "d") ? t.substr(0, t.size() - 1) : t);
+  if (!v) return brickfmt::corrupt(where + "ElementDataFile: bad file dimension '" + std::string(t) + "'");
+  return static_cast<std::size_t>(*v);
+}
+
+// The data files: LOCAL, LIST [nD], pattern min max step [subdim], or one
+// name; as many as the axes above the file dimension call for.
+brickfmt::Result<std::vector<std::string>> data_files(const std::string& path, const MetaHeader& h) {
+  const std::string where = "MetaImage header '" + path + "': ";
+  const auto toks = split_ws(h.data_file);
+  const std::size_t nd = static_cast<std::size_t>(h.ndims);
   std::vector<std::string> files;
   std::size_t subdim = nd;
   if (toks[0] == "LOCAL") {
     files.push_back(path);
   } else if (toks[0] == "LIST") {
-    subdim = nd - 1;
-    if (toks.size() >= 2) {
-      auto v = parse_uint(ends_with_ci(toks[1], "d") ? toks[1].substr(0, toks[1].size() - 1) : toks[1]);
-      if (!v)
-        return brickfmt::corrupt(where + "ElementDataFile LIST: bad file dimension '" + std::string(toks[1]) + "'");
-      subdim = static_cast<std::size_t>(*v);
-    }
+    BRICKFMT_ASSIGN_OR_RETURN(subdim, file_dimension(where, toks, 1, nd - 1));
     if (h.list_files.size() > kMaxDataFiles) return brickfmt::corrupt(where + "LIST names too many files");
     for (const auto& f : h.list_files) files.push_back(resolve_beside(path, f));
   } else if (toks.size() >= 4 && toks.size() <= 5 && toks[0].find('%') != std::string_view::npos) {
     auto lo = parse_int(toks[1]), hi = parse_int(toks[2]), step = parse_int(toks[3]);
     if (!lo || !hi || !step) return brickfmt::corrupt(where + "ElementDataFile pattern needs min max step");
-    subdim = nd - 1;
-    if (toks.size() == 5) {
-      auto v = parse_uint(toks[4]);
-      if (!v) return brickfmt::corrupt(where + "ElementDataFile pattern: bad file dimension");
-      subdim = static_cast<std::size_t>(*v);
-    }
+    BRICKFMT_ASSIGN_OR_RETURN(subdim, file_dimension(where, toks, 4, nd - 1));
     BRICKFMT_ASSIGN_OR_RETURN(files, expand_file_pattern(path, toks[0], *lo, *hi, *step));
   } else {
     files.push_back(resolve_beside(path, h.data_file));
@@ -257,18 +242,41 @@ OpenResult open_metaimage(const std::string& path, const ImportOptions& options)
     return brickfmt::corrupt(where + "file dimension " + std::to_string(subdim) + " outside 1.." + std::to_string(nd));
   std::uint64_t count = 1;
   for (std::size_t a = subdim; a < nd; ++a) count *= h.dim_size[a];
-  if (files.size() > 1 || subdim < nd) {
-    if (count != files.size())
-      return brickfmt::corrupt(where + "ElementDataFile names " + std::to_string(files.size()) + " files; " +
-                               std::to_string(count) + " needed for " + std::to_string(subdim) + "-D files");
-  }
-  const std::uint64_t total = brickfmt::product(desc.dims) * desc.voxel_bytes();
-  const std::uint64_t chunk_bytes = total / files.size();
+  if ((files.size() > 1 || subdim < nd) && count != files.size())
+    return brickfmt::corrupt(where + "ElementDataFile names " + std::to_string(files.size()) + " files; " +
+                             std::to_string(count) + " needed for " + std::to_string(subdim) + "-D files");
+  return files;
+}
 
+// One compressed stream of known size (CompressedDataSize) must fit in its
+// file, and locates the data of HeaderSize = -1.
+Status fit_compressed_size(const InputFiles& files, const std::string& where, std::uint64_t compressed,
+                           std::vector<ChunkSpec>& chunks) {
+  if (chunks.size() != 1) return brickfmt::unsupported(where + "CompressedDataSize with several data files");
+  ChunkSpec& c = chunks[0];
+  BRICKFMT_ASSIGN_OR_RETURN(std::unique_ptr<ByteSource> f, files.open(c.path));
+  const std::uint64_t size = f->size();
+  if (c.at_end) {
+    if (compressed > size)
+      return brickfmt::corrupt(where + "CompressedDataSize " + std::to_string(compressed) + " exceeds the file's " +
+                               std::to_string(size) + " bytes");
+    c.file_offset = size - compressed;
+    c.at_end = false;
+  } else if (c.file_offset > size || size - c.file_offset < compressed) {
+    return brickfmt::corrupt("'" + c.path + "' is " + std::to_string(size) + " bytes; CompressedDataSize " +
+                             std::to_string(compressed) + " from byte " + std::to_string(c.file_offset) +
+                             " needs more");
+  }
+  return Status::ok();
+}
+
+brickfmt::Result<std::vector<ChunkSpec>> data_chunks(const InputFiles& input, const std::string& path,
+                                                     const MetaHeader& h, std::size_t header_bytes, Encoding enc) {
+  BRICKFMT_ASSIGN_OR_RETURN(std::vector<std::string> files, data_files(path, h));
+  const bool local = split_ws(h.data_file)[0] == "LOCAL";
   std::vector<ChunkSpec> chunks;
   for (auto& f : files) {
     ChunkSpec c{.path = std::move(f), .encoding = enc};
-    const bool local = toks[0] == "LOCAL";
     if (h.header_size == -1) {
       c.at_end = true;
     } else if (h.header_size > 0) {
@@ -278,24 +286,14 @@ OpenResult open_metaimage(const std::string& path, const ImportOptions& options)
     }
     chunks.push_back(std::move(c));
   }
-  if (enc == Encoding::kDeflate && h.compressed_size) {
-    // One compressed stream of known size: it must fit, and locates HeaderSize = -1 data.
-    if (chunks.size() != 1) return brickfmt::unsupported(where + "CompressedDataSize with several data files");
-    BRICKFMT_ASSIGN_OR_RETURN(FileHandle f, FileHandle::open(chunks[0].path));
-    if (chunks[0].at_end) {
-      if (*h.compressed_size > f.size())
-        return brickfmt::corrupt(where + "CompressedDataSize " + std::to_string(*h.compressed_size) +
-                                 " exceeds the file's " + std::to_string(f.size()) + " bytes");
-      chunks[0].file_offset = f.size() - *h.compressed_size;
-      chunks[0].at_end = false;
-    } else if (chunks[0].file_offset > f.size() || f.size() - chunks[0].file_offset < *h.compressed_size) {
-      return brickfmt::corrupt("'" + chunks[0].path + "' is " + std::to_string(f.size()) +
-                               " bytes; CompressedDataSize " + std::to_string(*h.compressed_size) + " from byte " +
-                               std::to_string(chunks[0].file_offset) + " needs more");
-    }
-  }
-  BRICKFMT_ASSIGN_OR_RETURN(ChunkedData data, ChunkedData::open(std::move(chunks), chunk_bytes, desc.type));
+  if (enc == Encoding::kDeflate && h.compressed_size)
+    BRICKFMT_RETURN_IF_ERROR(
+        fit_compressed_size(input, "MetaImage header '" + path + "': ", *h.compressed_size, chunks));
+  return chunks;
+}
 
+void record_metadata(const std::string& path, MetaHeader& h, brickfmt::VolumeDesc& desc) {
+  const std::size_t nd = static_cast<std::size_t>(h.ndims);
   desc.metadata = std::move(h.metadata);
   auto& md = desc.metadata;
   if (!h.matrix.empty()) {  // row i is axis i's direction (as ITK reads TransformMatrix)
@@ -308,12 +306,39 @@ OpenResult open_metaimage(const std::string& path, const ImportOptions& options)
   if (auto* o = brickfmt::find_metadata(md, "metaimage.AnatomicalOrientation")) brickfmt::set_metadata(md, "space", *o);
   brickfmt::set_metadata(md, "source_format", "metaimage");
   brickfmt::set_metadata(md, "source_file", base_name(path));
+}
+
+}  // namespace
+
+bool probe_metaimage(const InputFiles&, const std::string& path, std::span<const std::byte> head) {
+  if (ends_with_ci(path, ".mha") || ends_with_ci(path, ".mhd")) return true;
+  const std::string_view t(reinterpret_cast<const char*>(head.data()), head.size());
+  // Headers written by MetaIO start with ObjectType or NDims.
+  const std::string_view first = trim(t.substr(0, t.find('\n')));
+  return first.starts_with("ObjectType") || first.starts_with("NDims");
+}
+
+OpenResult open_metaimage(const FilesPtr& files, const std::string& path, const ImportOptions& options) {
+  BRICKFMT_ASSIGN_OR_RETURN(std::unique_ptr<ByteSource> header, files->open(path));
+  MetaHeader h;
+  std::size_t header_bytes = 0;
+  BRICKFMT_RETURN_IF_ERROR(read_meta_header(*header, path, h, header_bytes));
+  BRICKFMT_RETURN_IF_ERROR(check_fields("MetaImage header '" + path + "': ", h));
+  brickfmt::VolumeDesc desc = describe_volume(h);
+  BRICKFMT_RETURN_IF_ERROR(check_volume_size(path, desc.dims, desc.voxel_bytes()));
+  const Encoding enc = h.compressed ? Encoding::kDeflate : h.binary ? Encoding::kRaw : Encoding::kText;
+  BRICKFMT_ASSIGN_OR_RETURN(std::vector<ChunkSpec> chunks, data_chunks(*files, path, h, header_bytes, enc));
+  const std::uint64_t chunk_bytes = brickfmt::product(desc.dims) * desc.voxel_bytes() / chunks.size();
+  std::vector<ChunkedData> data;
+  BRICKFMT_ASSIGN_OR_RETURN(data.emplace_back(), ChunkedData::open(files, std::move(chunks), chunk_bytes, desc.type));
+
+  record_metadata(path, h, desc);
   const bool binary = enc != Encoding::kText && brickfmt::voxel_type_size(desc.type) > 1;
-  if (binary) brickfmt::set_metadata(md, "original_byte_order", h.msb ? "big" : "little");
+  if (binary) brickfmt::set_metadata(desc.metadata, "original_byte_order", h.msb ? "big" : "little");
   sanitize_geometry(desc);
   BRICKFMT_RETURN_IF_ERROR(apply_header_options(path, options, desc));
   const bool swap = binary && h.msb != kHostBigEndian;
-  return std::unique_ptr<VolumeInput>(new MetaImageInput(std::move(desc), std::move(data), swap));
+  return std::unique_ptr<VolumeInput>(new ChunkedInput("metaimage", std::move(desc), std::move(data), swap));
 }
 
 }  // namespace brickconv

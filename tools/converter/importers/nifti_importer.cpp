@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "chunked_input.hpp"
 #include "data_source.hpp"
 #include "importer_common.hpp"
 #include "importers.hpp"
@@ -18,37 +19,6 @@ namespace {
 using brickfmt::Status;
 using brickfmt::VoxelType;
 using namespace detail;
-
-class NiftiInput final : public VolumeInput {
- public:
-  NiftiInput(brickfmt::VolumeDesc desc, std::vector<ChunkedData> planes, bool swap)
-      : desc_(std::move(desc)), planes_(std::move(planes)), swap_(swap) {}
-  std::string_view format_name() const override { return "nifti"; }
-  const brickfmt::VolumeDesc& describe() const override { return desc_; }
-
-  Status read_slab(std::uint64_t z0, std::uint64_t nz, std::span<std::byte> out) override {
-    if (planes_.size() == 1) return read_interleaved_slab(planes_[0], desc_, swap_, z0, nz, out);
-    BRICKFMT_RETURN_IF_ERROR(check_slab_request(desc_, z0, nz, out.size()));
-    // One stream per component plane, each read forwards; then interleave.
-    const std::size_t elem = brickfmt::voxel_type_size(desc_.type);
-    const std::size_t n = planes_.size();
-    const std::uint64_t slice = desc_.dims[0] * desc_.dims[1] * elem;
-    scratch_.resize(out.size() / n);
-    for (std::size_t c = 0; c < n; ++c) {
-      BRICKFMT_RETURN_IF_ERROR(planes_[c].read(z0 * slice, scratch_));
-      if (swap_) swap_bytes(scratch_, elem);
-      const std::size_t voxels = scratch_.size() / elem;
-      for (std::size_t v = 0; v < voxels; ++v) std::memcpy(&out[(v * n + c) * elem], &scratch_[v * elem], elem);
-    }
-    return Status::ok();
-  }
-
- private:
-  brickfmt::VolumeDesc desc_;
-  std::vector<ChunkedData> planes_;
-  bool swap_;
-  std::vector<std::byte> scratch_;
-};
 
 // Reads header fields at fixed offsets in the header's byte order.
 struct HeaderView {
@@ -143,50 +113,34 @@ struct DataType {
 };
 
 std::optional<DataType> map_datatype(int code) {
-  switch (code) {
-    case 2:
-      return DataType{VoxelType::kU8, 1};
-    case 4:
-      return DataType{VoxelType::kI16, 1};
-    case 8:
-      return DataType{VoxelType::kI32, 1};
-    case 16:
-      return DataType{VoxelType::kF32, 1};
-    case 64:
-      return DataType{VoxelType::kF64, 1};
-    case 256:
-      return DataType{VoxelType::kI8, 1};
-    case 512:
-      return DataType{VoxelType::kU16, 1};
-    case 768:
-      return DataType{VoxelType::kU32, 1};
-    case 1024:
-      return DataType{VoxelType::kI64, 1};
-    case 1280:
-      return DataType{VoxelType::kU64, 1};
-    case 128:
-      return DataType{VoxelType::kU8, 3};  // RGB24, interleaved per voxel
-    case 2304:
-      return DataType{VoxelType::kU8, 4};  // RGBA32
-    default:
-      return std::nullopt;
+  // NIfTI-1's DT_* codes; RGB24 and RGBA32 are interleaved per voxel.
+  static constexpr std::pair<int, DataType> kCodes[] = {
+      {2, {VoxelType::kU8, 1}},     {4, {VoxelType::kI16, 1}},   {8, {VoxelType::kI32, 1}},
+      {16, {VoxelType::kF32, 1}},   {64, {VoxelType::kF64, 1}},  {256, {VoxelType::kI8, 1}},
+      {512, {VoxelType::kU16, 1}},  {768, {VoxelType::kU32, 1}}, {1024, {VoxelType::kI64, 1}},
+      {1280, {VoxelType::kU64, 1}}, {128, {VoxelType::kU8, 3}},  {2304, {VoxelType::kU8, 4}}};
+  for (const auto& [c, t] : kCodes) {
+    if (c == code) return t;
   }
+  return std::nullopt;
 }
 
 bool is_gzip_path(const std::string& p) { return ends_with_ci(p, ".gz"); }
 
 // Reads the header bytes (348 or 540) through the right kind of source.
-Status read_header(const std::string& path, std::vector<std::byte>& hdr, bool& swap, int& version) {
-  BRICKFMT_ASSIGN_OR_RETURN(FileHandle file, FileHandle::open(path));
+Status read_header(const InputFiles& files, const std::string& path, std::vector<std::byte>& hdr, bool& swap,
+                   int& version) {
+  BRICKFMT_ASSIGN_OR_RETURN(std::unique_ptr<ByteSource> file, files.open(path));
+  const std::uint64_t file_size = file->size();
   std::array<std::byte, 2> magic{};
-  if (file.size() >= 2) BRICKFMT_RETURN_IF_ERROR(file.read_exact(0, magic));
+  if (file_size >= 2) BRICKFMT_RETURN_IF_ERROR(file->read_exact(0, magic));
   const bool gz = magic[0] == std::byte{0x1f} && magic[1] == std::byte{0x8b};
   ChunkSpec spec{.path = path, .encoding = gz ? Encoding::kDeflate : Encoding::kRaw};
   // Claim only the 348 bytes every header has, then widen for NIfTI-2.
-  BRICKFMT_ASSIGN_OR_RETURN(auto src,
-                            open_chunk(spec, gz ? 540 : std::min<std::uint64_t>(file.size(), 540), VoxelType::kU8));
+  BRICKFMT_ASSIGN_OR_RETURN(
+      auto src, open_chunk(files, spec, gz ? 540 : std::min<std::uint64_t>(file_size, 540), VoxelType::kU8));
   hdr.assign(4, std::byte{0});
-  if (file.size() < 4) return brickfmt::corrupt("'" + path + "' is too short for a NIfTI header");
+  if (file_size < 4) return brickfmt::corrupt("'" + path + "' is too short for a NIfTI header");
   BRICKFMT_RETURN_IF_ERROR(src->read(0, hdr).with_context("reading the NIfTI header: "));
   std::int32_t size;
   std::memcpy(&size, hdr.data(), 4);
@@ -197,38 +151,16 @@ Status read_header(const std::string& path, std::vector<std::byte>& hdr, bool& s
     return brickfmt::corrupt("'" + path + "' is not NIfTI: sizeof_hdr is " + std::to_string(size) +
                              " (348 for NIfTI-1, 540 for NIfTI-2, in either byte order)");
   version = s == 348 ? 1 : 2;
-  if (!gz && file.size() < static_cast<std::uint64_t>(s))
-    return brickfmt::corrupt("'" + path + "' is " + std::to_string(file.size()) + " bytes; its NIfTI-" +
+  if (!gz && file_size < static_cast<std::uint64_t>(s))
+    return brickfmt::corrupt("'" + path + "' is " + std::to_string(file_size) + " bytes; its NIfTI-" +
                              std::to_string(version) + " header alone needs " + std::to_string(s));
   hdr.resize(static_cast<std::size_t>(s));
   return src->read(4, std::span(hdr).subspan(4)).with_context("reading the NIfTI header: ");
 }
 
-}  // namespace
-
-bool probe_nifti(const std::string& path, std::span<const std::byte> head) {
-  if (ends_with_ci(path, ".nii") || ends_with_ci(path, ".nii.gz") || ends_with_ci(path, ".hdr") ||
-      ends_with_ci(path, ".hdr.gz"))
-    return true;
-  if (head.size() < 348) return false;
-  std::int32_t size;
-  std::memcpy(&size, head.data(), 4);
-  const auto sw = static_cast<std::int32_t>(__builtin_bswap32(static_cast<std::uint32_t>(size)));
-  const char* h = reinterpret_cast<const char*>(head.data());
-  if ((size == 348 || sw == 348)) return std::memcmp(h + 344, "n+1", 4) == 0 || std::memcmp(h + 344, "ni1", 4) == 0;
-  if ((size == 540 || sw == 540)) return std::memcmp(h + 4, "n+2", 4) == 0 || std::memcmp(h + 4, "ni2", 4) == 0;
-  return false;
-}
-
-OpenResult open_nifti(const std::string& path, const ImportOptions& options) {
-  std::vector<std::byte> hdr;
-  bool swap = false;
-  int version = 1;
-  BRICKFMT_RETURN_IF_ERROR(read_header(path, hdr, swap, version));
-  NiftiFields f;
-  BRICKFMT_RETURN_IF_ERROR(parse_fields(path, hdr, swap, version, f));
-  const std::string where = "NIfTI header '" + path + "': ";
-
+// The header's dims, datatype and data offset, checked; the volume they describe.
+brickfmt::Result<brickfmt::VolumeDesc> describe_volume(const std::string& where, const NiftiFields& f,
+                                                       std::uint32_t& planes, std::uint32_t& per_voxel) {
   const std::int64_t nd = f.dim[0];
   if (nd < 1 || nd > 7) return brickfmt::corrupt(where + "dim[0] is " + std::to_string(nd) + "; must be 1..7");
   std::array<std::int64_t, 8> d{};
@@ -247,48 +179,55 @@ OpenResult open_nifti(const std::string& path, const ImportOptions& options) {
   if (d[5] > 4 || d[5] * dt->per_voxel > 4)
     return brickfmt::unsupported(where + std::to_string(d[5]) + " vector components (dim[5]) of datatype " +
                                  std::to_string(f.datatype) + "; at most 4 components in all are supported");
-  const std::size_t header_size = version == 1 ? 348 : 540;
+  const std::size_t header_size = f.version == 1 ? 348 : 540;
   if (!std::isfinite(f.vox_offset) || f.vox_offset < 0 || f.vox_offset > 1e15 ||
       f.vox_offset != std::floor(f.vox_offset) || (f.single_file && f.vox_offset < static_cast<double>(header_size)))
     return brickfmt::corrupt(where + "vox_offset " + format_double(f.vox_offset) + " is not a byte offset past the " +
                              std::to_string(header_size) + "-byte header");
-
   brickfmt::VolumeDesc desc;
   desc.type = dt->type;
-  const std::uint32_t planes = static_cast<std::uint32_t>(d[5]);
+  planes = static_cast<std::uint32_t>(d[5]);
+  per_voxel = dt->per_voxel;
   desc.components = planes * dt->per_voxel;
   for (int i = 0; i < 3; ++i) {
     desc.dims[i] = static_cast<std::uint64_t>(d[i + 1]);
     desc.spacing[i] = f.pixdim[i + 1];
   }
-  BRICKFMT_RETURN_IF_ERROR(check_volume_size(path, desc.dims, desc.voxel_bytes()));
+  return desc;
+}
 
-  // Data: beside the header for "ni1"/"ni2" (.hdr → .img), else in the same file.
+// One stream per vector plane of the data: beside the header for "ni1"/"ni2"
+// (.hdr -> .img), else in the same file; gzip told by the data's first bytes.
+brickfmt::Result<std::vector<ChunkedData>> data_planes(const FilesPtr& files, const std::string& path,
+                                                       const NiftiFields& f, const brickfmt::VolumeDesc& desc,
+                                                       std::uint32_t planes, std::uint32_t per_voxel) {
   std::string data_path = path;
   if (!f.single_file) {
     const bool gz = is_gzip_path(path);
     const std::string stem = path.substr(0, path.size() - (gz ? 7 : 4));
     data_path = stem + (gz ? ".img.gz" : ".img");
     if (!ends_with_ci(path, gz ? ".hdr.gz" : ".hdr"))
-      return brickfmt::unsupported(where + "a two-file (ni1/ni2) header must be named .hdr with its data in .img");
+      return brickfmt::unsupported("NIfTI header '" + path +
+                                   "': a two-file (ni1/ni2) header must be named .hdr with its data in .img");
   }
-  BRICKFMT_ASSIGN_OR_RETURN(std::string head, read_file_head(data_path, 2));
+  BRICKFMT_ASSIGN_OR_RETURN(std::unique_ptr<ByteSource> data_file, files->open(data_path));
+  BRICKFMT_ASSIGN_OR_RETURN(std::string head, read_head(*data_file, 2));
   const bool gz = head.size() == 2 && head[0] == '\x1f' && head[1] == '\x8b';
-  const std::uint64_t plane_bytes = brickfmt::product(desc.dims) * dt->per_voxel * brickfmt::voxel_type_size(desc.type);
+  const std::uint64_t plane_bytes = brickfmt::product(desc.dims) * per_voxel * brickfmt::voxel_type_size(desc.type);
   std::vector<ChunkedData> streams;
   for (std::uint32_t c = 0; c < planes; ++c) {
     ChunkSpec spec{.path = data_path,
                    .encoding = gz ? Encoding::kDeflate : Encoding::kRaw,
                    .decoded_skip = static_cast<std::uint64_t>(f.vox_offset) + c * plane_bytes};
-    BRICKFMT_ASSIGN_OR_RETURN(ChunkedData data, ChunkedData::open({spec}, plane_bytes, desc.type));
-    streams.push_back(std::move(data));
+    BRICKFMT_ASSIGN_OR_RETURN(streams.emplace_back(), ChunkedData::open(files, {spec}, plane_bytes, desc.type));
   }
+  return streams;
+}
 
-  auto& md = desc.metadata;
-  auto set = [&](const std::string& k, std::string v) { brickfmt::set_metadata(md, k, std::move(v)); };
-  set("source_format", "nifti");
-  set("source_file", base_name(path));
-  set("nifti.version", std::to_string(version));
+// The header's fields that are not the grid itself, as metadata.
+void record_fields(const NiftiFields& f, bool swap, brickfmt::VolumeDesc& desc) {
+  auto set = [&](const std::string& k, std::string v) { brickfmt::set_metadata(desc.metadata, k, std::move(v)); };
+  set("nifti.version", std::to_string(f.version));
   set("nifti.datatype", std::to_string(f.datatype));
   if (brickfmt::voxel_type_size(desc.type) > 1) set("original_byte_order", swap != kHostBigEndian ? "big" : "little");
   if (std::isfinite(f.scl_slope) && f.scl_slope != 0 && !(f.scl_slope == 1 && f.scl_inter == 0)) {
@@ -308,7 +247,12 @@ OpenResult open_nifti(const std::string& path, const ImportOptions& options) {
   std::vector<double> srow;
   for (const auto& r : f.srow) srow.insert(srow.end(), r.begin(), r.end());
   set("nifti.sform", format_doubles(srow));
+}
 
+// Origin and axis directions from the sform (sform_code > 0), else the qform
+// (qform_code > 0), in NIfTI's RAS+ world space.
+void apply_orientation(const NiftiFields& f, brickfmt::VolumeDesc& desc) {
+  auto set = [&](const std::string& k, std::string v) { brickfmt::set_metadata(desc.metadata, k, std::move(v)); };
   std::array<std::array<double, 3>, 3> rows{};
   if (f.sform_code > 0) {
     for (int i = 0; i < 3; ++i) {
@@ -333,10 +277,44 @@ OpenResult open_nifti(const std::string& path, const ImportOptions& options) {
     set("direction", format_direction(rows));
     set("space", "RAS");
   }
+}
+
+}  // namespace
+
+bool probe_nifti(const InputFiles&, const std::string& path, std::span<const std::byte> head) {
+  if (ends_with_ci(path, ".nii") || ends_with_ci(path, ".nii.gz") || ends_with_ci(path, ".hdr") ||
+      ends_with_ci(path, ".hdr.gz"))
+    return true;
+  if (head.size() < 348) return false;
+  std::int32_t size;
+  std::memcpy(&size, head.data(), 4);
+  const auto sw = static_cast<std::int32_t>(__builtin_bswap32(static_cast<std::uint32_t>(size)));
+  const char* h = reinterpret_cast<const char*>(head.data());
+  if ((size == 348 || sw == 348)) return std::memcmp(h + 344, "n+1", 4) == 0 || std::memcmp(h + 344, "ni1", 4) == 0;
+  if ((size == 540 || sw == 540)) return std::memcmp(h + 4, "n+2", 4) == 0 || std::memcmp(h + 4, "ni2", 4) == 0;
+  return false;
+}
+
+OpenResult open_nifti(const FilesPtr& files, const std::string& path, const ImportOptions& options) {
+  std::vector<std::byte> hdr;
+  bool swap = false;
+  int version = 1;
+  BRICKFMT_RETURN_IF_ERROR(read_header(*files, path, hdr, swap, version));
+  NiftiFields f;
+  BRICKFMT_RETURN_IF_ERROR(parse_fields(path, hdr, swap, version, f));
+  std::uint32_t planes = 1, per_voxel = 1;
+  BRICKFMT_ASSIGN_OR_RETURN(brickfmt::VolumeDesc desc,
+                            describe_volume("NIfTI header '" + path + "': ", f, planes, per_voxel));
+  BRICKFMT_RETURN_IF_ERROR(check_volume_size(path, desc.dims, desc.voxel_bytes()));
+  BRICKFMT_ASSIGN_OR_RETURN(std::vector<ChunkedData> streams, data_planes(files, path, f, desc, planes, per_voxel));
+  brickfmt::set_metadata(desc.metadata, "source_format", "nifti");
+  brickfmt::set_metadata(desc.metadata, "source_file", base_name(path));
+  record_fields(f, swap, desc);
+  apply_orientation(f, desc);
   sanitize_geometry(desc);
   BRICKFMT_RETURN_IF_ERROR(apply_header_options(path, options, desc));
   const bool swap_data = swap && brickfmt::voxel_type_size(desc.type) > 1;
-  return std::unique_ptr<VolumeInput>(new NiftiInput(std::move(desc), std::move(streams), swap_data));
+  return std::unique_ptr<VolumeInput>(new ChunkedInput("nifti", std::move(desc), std::move(streams), swap_data));
 }
 
 }  // namespace brickconv

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <optional>
 
+#include "chunked_input.hpp"
 #include "data_source.hpp"
 #include "importer_common.hpp"
 #include "importers.hpp"
@@ -18,22 +19,6 @@ using brickfmt::Status;
 using brickfmt::VoxelType;
 using namespace detail;
 using Vec = std::vector<double>;
-
-class NrrdInput final : public VolumeInput {
- public:
-  NrrdInput(brickfmt::VolumeDesc desc, ChunkedData data, bool swap)
-      : desc_(std::move(desc)), data_(std::move(data)), swap_(swap) {}
-  std::string_view format_name() const override { return "nrrd"; }
-  const brickfmt::VolumeDesc& describe() const override { return desc_; }
-  Status read_slab(std::uint64_t z0, std::uint64_t nz, std::span<std::byte> out) override {
-    return read_interleaved_slab(data_, desc_, swap_, z0, nz, out);
-  }
-
- private:
-  brickfmt::VolumeDesc desc_;
-  ChunkedData data_;
-  bool swap_;
-};
 
 // Every spelling the NRRD specification allows for each type, '|'-separated.
 std::optional<VoxelType> parse_nrrd_type(std::string_view text) {
@@ -232,68 +217,67 @@ Status locate_data(const std::string& path, const NrrdHeader& h, std::vector<std
   return Status::ok();
 }
 
-}  // namespace
-
-bool probe_nrrd(const std::string& path, std::span<const std::byte> head) {
-  const std::string_view magic(reinterpret_cast<const char*>(head.data()), std::min<std::size_t>(head.size(), 7));
-  return magic == "NRRD000" || ends_with_ci(path, ".nrrd") || ends_with_ci(path, ".nhdr");
+// The header's length: through the blank line that ends it.
+std::optional<std::size_t> find_header_end(std::string_view t) {
+  for (std::size_t p = t.find('\n'); p != std::string_view::npos; p = t.find('\n', p + 1)) {
+    if (p + 1 < t.size() && t[p + 1] == '\n') return p + 2;
+    if (p + 2 < t.size() && t[p + 1] == '\r' && t[p + 2] == '\n') return p + 3;
+  }
+  return std::nullopt;
 }
 
-OpenResult open_nrrd(const std::string& path, const ImportOptions& options) {
-  BRICKFMT_ASSIGN_OR_RETURN(std::string text,
-                            read_header_text(path, [](std::string_view t) -> std::optional<std::size_t> {
-                              for (std::size_t p = t.find('\n'); p != std::string_view::npos; p = t.find('\n', p + 1)) {
-                                if (p + 1 < t.size() && t[p + 1] == '\n') return p + 2;
-                                if (p + 2 < t.size() && t[p + 1] == '\r' && t[p + 2] == '\n') return p + 3;
-                              }
-                              return std::nullopt;
-                            }));
-  NrrdHeader h;
-  h.header_bytes = text.size();
-  BRICKFMT_RETURN_IF_ERROR(parse_header(path, text, h));
-  const std::string where = "NRRD header '" + path + "': ";
+// The required fields are there and every per-axis field has one entry per axis.
+Status check_fields(const std::string& where, const NrrdHeader& h) {
   if (h.dimension == 0 || !h.type || h.sizes.empty() || h.encoding.empty())
     return brickfmt::corrupt(where + "needs the fields dimension, type, sizes and encoding");
   if (h.sizes.size() != static_cast<std::size_t>(h.dimension))
     return brickfmt::corrupt(where + "sizes lists " + std::to_string(h.sizes.size()) + " values for dimension " +
                              std::to_string(h.dimension));
-  auto per_axis = [&](std::size_t n, const char* f) -> Status {
+  const std::pair<std::size_t, const char*> per_axis[] = {
+      {h.spacings.size(), "spacings"},
+      {h.kinds.size(), "kinds"},
+      {h.directions ? h.directions->size() : 0, "space directions"}};
+  for (const auto& [n, field] : per_axis) {
     if (n != 0 && n != h.sizes.size())
-      return brickfmt::corrupt(where + f + " has " + std::to_string(n) + " entries, not one per axis");
-    return Status::ok();
-  };
-  BRICKFMT_RETURN_IF_ERROR(per_axis(h.spacings.size(), "spacings"));
-  BRICKFMT_RETURN_IF_ERROR(per_axis(h.kinds.size(), "kinds"));
-  BRICKFMT_RETURN_IF_ERROR(per_axis(h.directions ? h.directions->size() : 0, "space directions"));
+      return brickfmt::corrupt(where + field + " has " + std::to_string(n) + " entries, not one per axis");
+  }
+  return Status::ok();
+}
 
-  // Which axis (if any) holds the components, and which are spatial.
+// The volume the header describes: which axis (if any) holds the components,
+// and the spatial axes' extents, spacing, origin and direction rows.
+struct NrrdGeometry {
+  brickfmt::VolumeDesc desc;
+  std::array<std::array<double, 3>, 3> rows{};
+  int direction_rows = 0;
+};
+
+brickfmt::Result<NrrdGeometry> describe_volume(const std::string& where, const NrrdHeader& h) {
   const int dim = h.dimension;
   const bool kind0 = !h.kinds.empty() && is_component_kind(h.kinds[0]);
   const bool none0 = h.directions && !(*h.directions)[0] && dim > 1 && (*h.directions)[1];
-  bool comp_axis = (dim == 4 && h.sizes[0] <= 4 && (kind0 || h.kinds.empty() || none0)) ||
-                   (dim == 3 && (kind0 || none0) && h.sizes[0] <= 4);
+  const bool comp_axis = (dim == 4 && h.sizes[0] <= 4 && (kind0 || h.kinds.empty() || none0)) ||
+                         (dim == 3 && (kind0 || none0) && h.sizes[0] <= 4);
   std::vector<int> spatial;
   for (int a = comp_axis ? 1 : 0; a < dim; ++a) spatial.push_back(a);
   if (spatial.size() == 4 && h.sizes[3] == 1) spatial.pop_back();  // 3-D plus one time point
   if (spatial.size() > 3)
     return brickfmt::unsupported(where + "a " + std::to_string(dim) +
                                  "-D array; only 1..3 spatial axes plus a first component axis of 1..4 are supported");
-
-  brickfmt::VolumeDesc desc;
+  NrrdGeometry g;
+  brickfmt::VolumeDesc& desc = g.desc;
   desc.type = *h.type;
   desc.components = comp_axis ? static_cast<std::uint32_t>(h.sizes[0]) : 1;
   if (desc.components == 0) return brickfmt::corrupt(where + "component axis of size 0");
-  std::array<std::array<double, 3>, 3> rows{};
-  int direction_rows = 0;
   for (std::size_t i = 0; i < spatial.size(); ++i) {
     const int a = spatial[i];
     desc.dims[i] = h.sizes[a];
     if (h.directions && (*h.directions)[a]) {
       const Vec& v = *(*h.directions)[a];
       double n2 = 0;
-      for (std::size_t k = 0; k < v.size() && k < 3; ++k) n2 += v[k] * v[k], rows[i][k] = v[k];
+      for (std::size_t k = 0; k < v.size() && k < 3; ++k) n2 += v[k] * v[k], g.rows[i][k] = v[k];
       desc.spacing[i] = std::sqrt(n2);
-      ++direction_rows;
+      ++g.direction_rows;
     } else if (!h.spacings.empty() && std::isfinite(h.spacings[a])) {
       desc.spacing[i] = h.spacings[a];
     }
@@ -302,8 +286,16 @@ OpenResult open_nrrd(const std::string& path, const ImportOptions& options) {
   if (h.origin) {
     for (std::size_t k = 0; k < 3 && k < h.origin->size(); ++k) desc.origin[k] = (*h.origin)[k];
   }
-  BRICKFMT_RETURN_IF_ERROR(check_volume_size(path, desc.dims, desc.voxel_bytes()));
+  if (g.direction_rows == 2) {  // a 2-D image in 3-space: complete the frame with the normal
+    const auto& a = g.rows[0];
+    const auto& b = g.rows[1];
+    g.rows[2] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  }
+  return g;
+}
 
+// The encoding, and that the byte order and byte skip make sense for it.
+brickfmt::Result<Encoding> data_encoding(const std::string& where, const NrrdHeader& h) {
   Encoding enc;
   if (h.encoding == "raw")
     enc = Encoding::kRaw;
@@ -315,57 +307,78 @@ OpenResult open_nrrd(const std::string& path, const ImportOptions& options) {
     return brickfmt::unsupported(where + "encoding " + h.encoding + " is not supported (use raw, gzip or text)");
   else
     return brickfmt::corrupt(where + "unknown encoding '" + h.encoding + "'");
-  const std::size_t elem = brickfmt::voxel_type_size(desc.type);
-  if (elem > 1 && enc != Encoding::kText && h.endian.empty())
-    return brickfmt::corrupt(where + "multi-byte " + voxel_type_name(desc.type) + " data need an endian field");
+  if (brickfmt::voxel_type_size(*h.type) > 1 && enc != Encoding::kText && h.endian.empty())
+    return brickfmt::corrupt(where + "multi-byte " + voxel_type_name(*h.type) + " data need an endian field");
   if (h.byte_skip == -1 && enc != Encoding::kRaw)
     return brickfmt::corrupt(where + "byte skip -1 is only defined for raw encoding");
+  return enc;
+}
 
+// One chunk per data file (or the attached data), each skipped as the header says.
+brickfmt::Result<std::vector<ChunkSpec>> data_chunks(const std::string& path, const NrrdHeader& h, Encoding enc) {
   std::vector<std::string> files;
-  int subdim = dim;
+  int subdim = h.dimension;
   BRICKFMT_RETURN_IF_ERROR(locate_data(path, h, files, subdim));
-  const std::uint64_t total = brickfmt::product(desc.dims) * desc.voxel_bytes();
-  std::vector<ChunkSpec> chunks;
   ChunkSpec base{.path = path,
                  .encoding = enc,
                  .file_offset = 0,
                  .line_skip = h.line_skip,
                  .decoded_skip = h.byte_skip > 0 ? static_cast<std::uint64_t>(h.byte_skip) : 0,
                  .at_end = h.byte_skip == -1};
+  std::vector<ChunkSpec> chunks;
   if (files.empty()) {
     base.file_offset = h.header_bytes;
     chunks.push_back(base);
-  } else {
-    std::uint64_t count = 1;  // files the array's slower axes call for
-    for (int a = subdim; a < dim; ++a) count *= h.sizes[a];
-    if (count != files.size())
-      return brickfmt::corrupt(where + "data file names " + std::to_string(files.size()) + " files; sizes and subdim " +
-                               std::to_string(subdim) + " need " + std::to_string(count));
-    for (auto& f : files) {
-      base.path = std::move(f);
-      chunks.push_back(base);
-    }
+    return chunks;
   }
-  const std::uint64_t chunk_bytes = total / chunks.size();
-  BRICKFMT_ASSIGN_OR_RETURN(ChunkedData data, ChunkedData::open(std::move(chunks), chunk_bytes, desc.type));
+  std::uint64_t count = 1;  // files the array's slower axes call for
+  for (int a = subdim; a < h.dimension; ++a) count *= h.sizes[a];
+  if (count != files.size())
+    return brickfmt::corrupt("NRRD header '" + path + "': data file names " + std::to_string(files.size()) +
+                             " files; sizes and subdim " + std::to_string(subdim) + " need " + std::to_string(count));
+  for (auto& f : files) {
+    base.path = std::move(f);
+    chunks.push_back(base);
+  }
+  return chunks;
+}
+
+}  // namespace
+
+bool probe_nrrd(const InputFiles&, const std::string& path, std::span<const std::byte> head) {
+  const std::string_view magic(reinterpret_cast<const char*>(head.data()), std::min<std::size_t>(head.size(), 7));
+  return magic == "NRRD000" || ends_with_ci(path, ".nrrd") || ends_with_ci(path, ".nhdr");
+}
+
+OpenResult open_nrrd(const FilesPtr& files, const std::string& path, const ImportOptions& options) {
+  BRICKFMT_ASSIGN_OR_RETURN(std::unique_ptr<ByteSource> header, files->open(path));
+  BRICKFMT_ASSIGN_OR_RETURN(std::string text, read_header_text(*header, find_header_end));
+  NrrdHeader h;
+  h.header_bytes = text.size();
+  BRICKFMT_RETURN_IF_ERROR(parse_header(path, text, h));
+  const std::string where = "NRRD header '" + path + "': ";
+  BRICKFMT_RETURN_IF_ERROR(check_fields(where, h));
+  BRICKFMT_ASSIGN_OR_RETURN(NrrdGeometry g, describe_volume(where, h));
+  brickfmt::VolumeDesc& desc = g.desc;
+  BRICKFMT_RETURN_IF_ERROR(check_volume_size(path, desc.dims, desc.voxel_bytes()));
+  BRICKFMT_ASSIGN_OR_RETURN(Encoding enc, data_encoding(where, h));
+  BRICKFMT_ASSIGN_OR_RETURN(std::vector<ChunkSpec> chunks, data_chunks(path, h, enc));
+  const std::uint64_t chunk_bytes = brickfmt::product(desc.dims) * desc.voxel_bytes() / chunks.size();
+  std::vector<ChunkedData> data;
+  BRICKFMT_ASSIGN_OR_RETURN(data.emplace_back(), ChunkedData::open(files, std::move(chunks), chunk_bytes, desc.type));
 
   desc.metadata = std::move(h.metadata);
   auto& md = desc.metadata;
-  if (direction_rows == 2) {  // a 2-D image in 3-space: complete the frame with the normal
-    const auto& a = rows[0];
-    const auto& b = rows[1];
-    rows[2] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-  }
-  if (direction_rows >= 2) brickfmt::set_metadata(md, "direction", format_direction(rows));
+  if (g.direction_rows >= 2) brickfmt::set_metadata(md, "direction", format_direction(g.rows));
   if (auto* space = brickfmt::find_metadata(md, "nrrd.space")) brickfmt::set_metadata(md, "space", *space);
   brickfmt::set_metadata(md, "source_format", "nrrd");
   brickfmt::set_metadata(md, "source_file", base_name(path));
-  const bool binary = enc != Encoding::kText && elem > 1;
+  const bool binary = enc != Encoding::kText && brickfmt::voxel_type_size(desc.type) > 1;
   if (binary) brickfmt::set_metadata(md, "original_byte_order", h.endian);
   sanitize_geometry(desc);
   BRICKFMT_RETURN_IF_ERROR(apply_header_options(path, options, desc));
   const bool swap = binary && (h.endian == "big") != kHostBigEndian;
-  return std::unique_ptr<VolumeInput>(new NrrdInput(std::move(desc), std::move(data), swap));
+  return std::unique_ptr<VolumeInput>(new ChunkedInput("nrrd", std::move(desc), std::move(data), swap));
 }
 
 }  // namespace brickconv

@@ -3,40 +3,21 @@
 // x varies fastest, then y, then z; components interleaved.
 #include <cmath>
 
+#include "chunked_input.hpp"
 #include "data_source.hpp"
 #include "importer_common.hpp"
 #include "importers.hpp"
 
 namespace brickconv {
-namespace {
 
 using brickfmt::Status;
 using namespace detail;
 
-class RawInput final : public VolumeInput {
- public:
-  RawInput(brickfmt::VolumeDesc desc, ChunkedData data, bool swap)
-      : desc_(std::move(desc)), data_(std::move(data)), swap_(swap) {}
-
-  std::string_view format_name() const override { return "raw"; }
-  const brickfmt::VolumeDesc& describe() const override { return desc_; }
-  Status read_slab(std::uint64_t z0, std::uint64_t nz, std::span<std::byte> out) override {
-    return read_interleaved_slab(data_, desc_, swap_, z0, nz, out);
-  }
-
- private:
-  brickfmt::VolumeDesc desc_;
-  ChunkedData data_;
-  bool swap_;
-};
-
-}  // namespace
-
-bool probe_raw(const std::string&, std::span<const std::byte>) {
+bool probe_raw(const InputFiles&, const std::string&, std::span<const std::byte>) {
   return false;  // any bytes are raw; chosen only by --format raw or --dims/--type
 }
 
-OpenResult open_raw(const std::string& path, const ImportOptions& options) {
+OpenResult open_raw(const FilesPtr& files, const std::string& path, const ImportOptions& options) {
   if (!options.dims || !options.type) {
     return brickfmt::invalid_argument("raw input '" + path + "' has no header: give " +
                                       std::string(!options.dims ? "--dims X,Y,Z" : "") +
@@ -65,26 +46,28 @@ OpenResult open_raw(const std::string& path, const ImportOptions& options) {
   const std::uint64_t offset = options.offset.value_or(0);
   const std::uint64_t data_bytes = brickfmt::product(desc.dims) * desc.voxel_bytes();
   // Checked here rather than left to the data source so the message can name the flags.
-  BRICKFMT_ASSIGN_OR_RETURN(FileHandle file, FileHandle::open(path));
-  if (offset > file.size() || file.size() - offset < data_bytes) {
-    return brickfmt::corrupt("raw input '" + path + "' is " + std::to_string(file.size()) + " bytes, but " +
+  BRICKFMT_ASSIGN_OR_RETURN(std::unique_ptr<ByteSource> file, files->open(path));
+  const std::uint64_t file_size = file->size();
+  if (offset > file_size || file_size - offset < data_bytes) {
+    return brickfmt::corrupt("raw input '" + path + "' is " + std::to_string(file_size) + " bytes, but " +
                              (offset ? "--offset " + std::to_string(offset) + " + " : std::string()) + "--dims " +
                              format_dims(desc.dims) + " x " + std::to_string(desc.voxel_bytes()) + "-byte voxels (" +
                              voxel_type_name(desc.type) + " x " + std::to_string(desc.components) + ") need " +
                              std::to_string(offset + data_bytes) + " bytes");
   }
   ChunkSpec chunk{.path = path, .encoding = Encoding::kRaw, .file_offset = offset};
-  BRICKFMT_ASSIGN_OR_RETURN(ChunkedData data, ChunkedData::open({chunk}, data_bytes, desc.type));
+  std::vector<ChunkedData> data;
+  BRICKFMT_ASSIGN_OR_RETURN(data.emplace_back(), ChunkedData::open(files, {chunk}, data_bytes, desc.type));
 
   auto& md = desc.metadata;
   brickfmt::set_metadata(md, "source_format", "raw");
   brickfmt::set_metadata(md, "source_file", base_name(path));
   brickfmt::set_metadata(md, "original_byte_order", big ? "big" : "little");
   if (offset) brickfmt::set_metadata(md, "raw_header_bytes", std::to_string(offset));
-  if (file.size() - offset > data_bytes)
-    brickfmt::set_metadata(md, "raw_trailing_bytes", std::to_string(file.size() - offset - data_bytes));
+  if (file_size - offset > data_bytes)
+    brickfmt::set_metadata(md, "raw_trailing_bytes", std::to_string(file_size - offset - data_bytes));
   const bool swap = big != kHostBigEndian && brickfmt::voxel_type_size(desc.type) > 1;
-  return std::unique_ptr<VolumeInput>(new RawInput(std::move(desc), std::move(data), swap));
+  return std::unique_ptr<VolumeInput>(new ChunkedInput("raw", std::move(desc), std::move(data), swap));
 }
 
 }  // namespace brickconv

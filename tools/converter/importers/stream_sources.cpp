@@ -7,8 +7,10 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
+#include "brickfmt/voxel_dispatch.hpp"
 #include "importer_common.hpp"
 
 namespace brickconv::detail {
@@ -22,19 +24,19 @@ constexpr std::size_t kInputBlock = 256 << 10;
 
 // Inflates forwards. The z_stream points at itself internally, so the object
 // lives on the heap and never moves; zlib state is created on first read.
-class InflateSource final : public ByteSource {
+class InflateStream final : public DecodedStream {
  public:
-  InflateSource(FileHandle file, std::uint64_t start, std::uint64_t skip, std::uint64_t length)
+  InflateStream(std::unique_ptr<ByteSource> file, std::uint64_t start, std::uint64_t skip, std::uint64_t length)
       : file_(std::move(file)), start_(start), skip_(skip), length_(length) {}
-  InflateSource(const InflateSource&) = delete;
-  InflateSource& operator=(const InflateSource&) = delete;
-  ~InflateSource() override {
+  InflateStream(const InflateStream&) = delete;
+  InflateStream& operator=(const InflateStream&) = delete;
+  ~InflateStream() override {
     if (initialised_) inflateEnd(&zs_);
   }
 
   Status read(std::uint64_t pos, std::span<std::byte> out) override {
     if (pos > length_ || out.size() > length_ - pos)
-      return brickfmt::internal_error("inflate read past the data of '" + file_.path() + "'");
+      return brickfmt::internal_error("inflate read past the data of '" + file_->name() + "'");
     const std::uint64_t target = skip_ + pos;
     if (!initialised_ || target < produced_) BRICKFMT_RETURN_IF_ERROR(restart());
     std::vector<std::byte> scratch;
@@ -54,7 +56,7 @@ class InflateSource final : public ByteSource {
     // 15 + 32: a 32 KiB window, zlib or gzip header detected automatically.
     if (inflateInit2(&zs_, 15 + 32) != Z_OK) {
       initialised_ = false;
-      return brickfmt::out_of_memory("cannot start zlib for '" + file_.path() + "'");
+      return brickfmt::out_of_memory("cannot start zlib for '" + file_->name() + "'");
     }
     initialised_ = true;
     in_.resize(kInputBlock);
@@ -65,8 +67,19 @@ class InflateSource final : public ByteSource {
     return Status::ok();
   }
 
+  // More compressed bytes once zlib has used up the last ones.
+  Status refill() {
+    if (zs_.avail_in != 0 || eof_) return Status::ok();
+    BRICKFMT_ASSIGN_OR_RETURN(std::size_t n, file_->read_some(next_read_, in_));
+    next_read_ += n;
+    eof_ = n == 0;
+    zs_.next_in = reinterpret_cast<Bytef*>(in_.data());
+    zs_.avail_in = static_cast<uInt>(n);
+    return Status::ok();
+  }
+
   Status truncated() const {
-    return brickfmt::corrupt("compressed data in '" + file_.path() + "' end after " + std::to_string(produced_) +
+    return brickfmt::corrupt("compressed data in '" + file_->name() + "' end after " + std::to_string(produced_) +
                              " decoded bytes; " + std::to_string(skip_ + length_) +
                              " expected (compressed data from byte " + std::to_string(start_) + ")");
   }
@@ -77,13 +90,7 @@ class InflateSource final : public ByteSource {
   Status verify_end() {
     std::byte extra[256];
     while (!member_ended_) {
-      if (zs_.avail_in == 0 && !eof_) {
-        BRICKFMT_ASSIGN_OR_RETURN(std::size_t n, file_.read_some(next_read_, in_));
-        next_read_ += n;
-        eof_ = n == 0;
-        zs_.next_in = reinterpret_cast<Bytef*>(in_.data());
-        zs_.avail_in = static_cast<uInt>(n);
-      }
+      BRICKFMT_RETURN_IF_ERROR(refill());
       zs_.next_out = reinterpret_cast<Bytef*>(extra);
       zs_.avail_out = sizeof extra;
       const int ret = inflate(&zs_, Z_NO_FLUSH);
@@ -99,11 +106,11 @@ class InflateSource final : public ByteSource {
   }
 
   Status truncated_trailer() const {
-    return brickfmt::corrupt("compressed stream in '" + file_.path() + "' is cut off after its data (no checksum)");
+    return brickfmt::corrupt("compressed stream in '" + file_->name() + "' is cut off after its data (no checksum)");
   }
 
   Status inflate_error(int ret) const {
-    return brickfmt::corrupt("cannot inflate '" + file_.path() + "' near compressed byte " +
+    return brickfmt::corrupt("cannot inflate '" + file_->name() + "' near compressed byte " +
                              std::to_string(next_read_ - zs_.avail_in) + ": " +
                              (zs_.msg ? zs_.msg : "zlib error " + std::to_string(ret)));
   }
@@ -111,18 +118,12 @@ class InflateSource final : public ByteSource {
   // Produces exactly out.size() decoded bytes.
   Status inflate_into(std::span<std::byte> out) {
     while (!out.empty()) {
-      if (zs_.avail_in == 0 && !eof_) {
-        BRICKFMT_ASSIGN_OR_RETURN(std::size_t n, file_.read_some(next_read_, in_));
-        next_read_ += n;
-        eof_ = n == 0;
-        zs_.next_in = reinterpret_cast<Bytef*>(in_.data());
-        zs_.avail_in = static_cast<uInt>(n);
-      }
+      BRICKFMT_RETURN_IF_ERROR(refill());
       if (member_ended_) {
         // gzip allows several members back to back (pigz, appended .gz files).
         if (zs_.avail_in == 0) return truncated();
         if (zs_.avail_in < 2 || zs_.next_in[0] != 0x1f || zs_.next_in[1] != 0x8b)
-          return brickfmt::corrupt("compressed stream in '" + file_.path() + "' ends at byte " +
+          return brickfmt::corrupt("compressed stream in '" + file_->name() + "' ends at byte " +
                                    std::to_string(next_read_ - zs_.avail_in) + " after " + std::to_string(produced_) +
                                    " decoded bytes; " + std::to_string(skip_ + length_) + " expected");
         inflateReset(&zs_);
@@ -146,7 +147,7 @@ class InflateSource final : public ByteSource {
     return Status::ok();
   }
 
-  FileHandle file_;
+  std::unique_ptr<ByteSource> file_;
   std::uint64_t start_, skip_, length_;
   z_stream zs_{};
   bool initialised_ = false;
@@ -158,9 +159,9 @@ class InflateSource final : public ByteSource {
 };
 
 // Parses values forwards; a token is anything between separators.
-class TextSource final : public ByteSource {
+class TextStream final : public DecodedStream {
  public:
-  TextSource(FileHandle file, std::uint64_t start, VoxelType type, std::uint64_t length)
+  TextStream(std::unique_ptr<ByteSource> file, std::uint64_t start, VoxelType type, std::uint64_t length)
       : file_(std::move(file)),
         start_(start),
         type_(type),
@@ -169,10 +170,10 @@ class TextSource final : public ByteSource {
 
   Status read(std::uint64_t pos, std::span<std::byte> out) override {
     if (pos % elem_ != 0 || out.size() % elem_ != 0)
-      return brickfmt::internal_error("unaligned text read in '" + file_.path() + "'");
+      return brickfmt::internal_error("unaligned text read in '" + file_->name() + "'");
     const std::uint64_t first = pos / elem_;
     if (first + out.size() / elem_ > count_)
-      return brickfmt::internal_error("text read past the data of '" + file_.path() + "'");
+      return brickfmt::internal_error("text read past the data of '" + file_->name() + "'");
     if (first < parsed_ || buf_.empty()) restart();
     std::byte discard[8];
     while (parsed_ < first) BRICKFMT_RETURN_IF_ERROR(next_value(discard));
@@ -192,7 +193,7 @@ class TextSource final : public ByteSource {
   brickfmt::Result<int> next_char() {
     if (buf_pos_ == buf_len_) {
       buf_file_offset_ += buf_len_;
-      BRICKFMT_ASSIGN_OR_RETURN(buf_len_, file_.read_some(buf_file_offset_, buf_));
+      BRICKFMT_ASSIGN_OR_RETURN(buf_len_, file_->read_some(buf_file_offset_, buf_));
       buf_pos_ = 0;
       if (buf_len_ == 0) return -1;
     }
@@ -208,7 +209,7 @@ class TextSource final : public ByteSource {
       BRICKFMT_ASSIGN_OR_RETURN(int c, next_char());
       if (c < 0) {
         if (!tok.empty()) break;
-        return brickfmt::corrupt("text data in '" + file_.path() + "' end after " + std::to_string(parsed_) +
+        return brickfmt::corrupt("text data in '" + file_->name() + "' end after " + std::to_string(parsed_) +
                                  " values; " + std::to_string(count_) + " expected");
       }
       if (is_separator(c)) {
@@ -216,54 +217,29 @@ class TextSource final : public ByteSource {
         break;
       }
       if (tok.size() >= 80)
-        return brickfmt::corrupt("text data in '" + file_.path() + "' near byte " + std::to_string(at) +
+        return brickfmt::corrupt("text data in '" + file_->name() + "' near byte " + std::to_string(at) +
                                  ": token longer than 80 characters");
       tok += static_cast<char>(c);
     }
     if (!convert(tok, dst))
-      return brickfmt::corrupt("text data in '" + file_.path() + "' near byte " + std::to_string(at) + ": '" + tok +
+      return brickfmt::corrupt("text data in '" + file_->name() + "' near byte " + std::to_string(at) + ": '" + tok +
                                "' is not a " + brickfmt::voxel_type_name(type_) + " value");
     ++parsed_;
     return Status::ok();
   }
 
   template <class T>
-  static bool put_int(std::string_view tok, std::byte* dst) {
-    if constexpr (std::numeric_limits<T>::is_signed) {
-      auto v = parse_int(tok);
-      if (!v || *v < std::numeric_limits<T>::min() || *v > std::numeric_limits<T>::max()) return false;
-      const T t = static_cast<T>(*v);
-      std::memcpy(dst, &t, sizeof t);
-    } else {
-      auto v = parse_uint(tok);
-      if (!v || *v > std::numeric_limits<T>::max()) return false;
-      const T t = static_cast<T>(*v);
-      std::memcpy(dst, &t, sizeof t);
-    }
+  static bool put(T v, std::byte* dst) {
+    std::memcpy(dst, &v, sizeof v);
     return true;
   }
 
+  // Integers must fit the type exactly; floats take strtod-style text, and
+  // out-of-range magnitudes become +-inf as a writer would have stored them.
   bool convert(std::string_view tok, std::byte* dst) const {
-    switch (type_) {
-      case VoxelType::kU8:
-        return put_int<std::uint8_t>(tok, dst);
-      case VoxelType::kI8:
-        return put_int<std::int8_t>(tok, dst);
-      case VoxelType::kU16:
-        return put_int<std::uint16_t>(tok, dst);
-      case VoxelType::kI16:
-        return put_int<std::int16_t>(tok, dst);
-      case VoxelType::kU32:
-        return put_int<std::uint32_t>(tok, dst);
-      case VoxelType::kI32:
-        return put_int<std::int32_t>(tok, dst);
-      case VoxelType::kU64:
-        return put_int<std::uint64_t>(tok, dst);
-      case VoxelType::kI64:
-        return put_int<std::int64_t>(tok, dst);
-      case VoxelType::kF32:
-      case VoxelType::kF64: {
-        // strtod-style text; out-of-range magnitudes become +-inf as a writer would have stored them.
+    return brickfmt::visit_voxel_type(type_, [&](auto tag) {
+      using T = decltype(tag);
+      if constexpr (std::is_floating_point_v<T>) {
         auto v = parse_double(tok);
         if (!v) {
           const std::string s(tok);
@@ -272,19 +248,19 @@ class TextSource final : public ByteSource {
           if (end != s.c_str() + s.size()) return false;
           v = d;
         }
-        if (type_ == VoxelType::kF32) {
-          const float f = static_cast<float>(*v);
-          std::memcpy(dst, &f, sizeof f);
-        } else {
-          std::memcpy(dst, &*v, sizeof(double));
-        }
-        return true;
+        return put(static_cast<T>(*v), dst);
+      } else if constexpr (std::numeric_limits<T>::is_signed) {
+        auto v = parse_int(tok);
+        return v && *v >= std::numeric_limits<T>::min() && *v <= std::numeric_limits<T>::max() &&
+               put(static_cast<T>(*v), dst);
+      } else {
+        auto v = parse_uint(tok);
+        return v && *v <= std::numeric_limits<T>::max() && put(static_cast<T>(*v), dst);
       }
-    }
-    return false;
+    });
   }
 
-  FileHandle file_;
+  std::unique_ptr<ByteSource> file_;
   std::uint64_t start_;
   VoxelType type_;
   std::size_t elem_;
@@ -297,14 +273,14 @@ class TextSource final : public ByteSource {
 
 }  // namespace
 
-std::unique_ptr<ByteSource> make_inflate_source(FileHandle file, std::uint64_t start, std::uint64_t skip,
-                                                std::uint64_t length) {
-  return std::make_unique<InflateSource>(std::move(file), start, skip, length);
+std::unique_ptr<DecodedStream> make_inflate_stream(std::unique_ptr<ByteSource> file, std::uint64_t start,
+                                                   std::uint64_t skip, std::uint64_t length) {
+  return std::make_unique<InflateStream>(std::move(file), start, skip, length);
 }
 
-std::unique_ptr<ByteSource> make_text_source(FileHandle file, std::uint64_t start, VoxelType type,
-                                             std::uint64_t length) {
-  return std::make_unique<TextSource>(std::move(file), start, type, length);
+std::unique_ptr<DecodedStream> make_text_stream(std::unique_ptr<ByteSource> file, std::uint64_t start, VoxelType type,
+                                                std::uint64_t length) {
+  return std::make_unique<TextStream>(std::move(file), start, type, length);
 }
 
 }  // namespace brickconv::detail

@@ -68,15 +68,15 @@ std::vector<std::string_view> split(std::string_view s, char sep) {
 
 }  // namespace
 
-bool probe_synthetic(const std::string& path, std::span<const std::byte>) {
+bool probe_synthetic(const InputFiles&, const std::string& path, std::span<const std::byte>) {
   return std::string_view(path).starts_with(kPrefix);
 }
 
-OpenResult open_synthetic(const std::string& path, const ImportOptions& options) {
+OpenResult open_synthetic(const FilesPtr& files, const std::string& path, const ImportOptions& options) {
   const std::string usage = "synthetic volume '" + path +
                             "': expected synth:NAME:XxYxZ[:TYPE] with NAME one of ramp, noise, sphere, "
                             "mandelbulb, ct (e.g. synth:sphere:100x80x60:f32)";
-  if (!probe_synthetic(path, {})) return brickfmt::invalid_argument(usage);
+  if (!probe_synthetic(*files, path, {})) return brickfmt::invalid_argument(usage);
   const auto parts = split(std::string_view(path).substr(kPrefix.size()), ':');
   if (parts.size() < 2 || parts.size() > 3) return brickfmt::invalid_argument(usage);
   const auto kind = parse_synthetic_kind(parts[0]);

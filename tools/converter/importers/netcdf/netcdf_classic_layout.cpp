@@ -13,7 +13,6 @@
 #include <set>
 #include <utility>
 
-#include "data_source.hpp"
 #include "importer_common.hpp"
 
 namespace brickconv::detail {
@@ -178,10 +177,88 @@ std::optional<std::uint64_t> mul(std::uint64_t a, std::uint64_t b) {
 
 std::uint64_t add_sat(std::uint64_t a, std::uint64_t x) { return a > UINT64_MAX - x ? UINT64_MAX : a + x; }
 
+// The dimension list: each name once, at most one record dimension.
+std::vector<std::uint64_t> parse_dimensions(Parser& p) {
+  std::vector<std::uint64_t> dim_len;
+  const std::uint64_t n = p.list(10, "dimension");
+  std::set<std::string> seen;
+  bool record_seen = false;
+  for (std::uint64_t i = 0; i < n && !p.failed(); ++i) {
+    const std::string nm = p.name("dimension");
+    const std::uint64_t len = p.count();
+    if (p.failed()) break;
+    if (!seen.insert(nm).second) p.fail("dimension '" + nm + "' appears twice");
+    if (len == 0 && std::exchange(record_seen, true)) p.fail("a second record (unlimited) dimension '" + nm + "'");
+    dim_len.push_back(len);
+  }
+  return dim_len;
+}
+
+// One variable entry: its dimension ids (in range; the record one first only),
+// attributes, type, and where its data begin.
+VarLayout parse_variable(Parser& p, const std::vector<std::uint64_t>& dim_len, bool cdf5, int version,
+                         std::set<std::string>& seen) {
+  VarLayout v;
+  const std::string nm = p.name("variable");
+  if (!p.failed() && !seen.insert(nm).second) p.fail("variable '" + nm + "' appears twice");
+  const std::uint64_t nd = p.count();
+  if (!p.failed() && nd > kMaxVarDims) p.fail("variable '" + nm + "' has " + std::to_string(nd) + " dimensions");
+  for (std::uint64_t d = 0; d < nd && !p.failed(); ++d) {
+    const std::uint64_t id = p.count();
+    if (p.failed()) break;
+    if (id >= dim_len.size()) {
+      p.fail("variable '" + nm + "' names dimension id " + std::to_string(id) + " of " +
+             std::to_string(dim_len.size()));
+    } else if (dim_len[id] == 0 && d != 0) {
+      p.fail("variable '" + nm + "' has the record dimension in place " + std::to_string(d) + " (only first)");
+    }
+    v.dimids.push_back(id);
+  }
+  p.attributes(("variable '" + nm + "'").c_str());
+  const std::uint64_t type = p.be(4);
+  v.elem = nc_type_size(type, cdf5);
+  if (!p.failed() && v.elem == 0) p.fail("variable '" + nm + "' has unknown type " + std::to_string(type));
+  p.count();  // vsize: redundant, and wrong for variables over 4 GiB in CDF-2
+  v.begin = p.be(version == 1 ? 4 : 8);
+  v.record = !v.dimids.empty() && !p.failed() && dim_len[v.dimids[0]] == 0;
+  return v;
+}
+
+// One past each variable's last byte, from the dimensions and the record count.
+std::vector<std::uint64_t> variable_ends(const std::vector<VarLayout>& vars, const std::vector<std::uint64_t>& dim_len,
+                                         std::uint64_t numrecs, bool streaming) {
+  // Bytes of one record (record variables) or of the whole variable; UINT64_MAX past 2^63.
+  auto var_bytes = [&](const VarLayout& v) {
+    std::optional<std::uint64_t> n = v.elem;
+    for (std::size_t d = v.record ? 1 : 0; d < v.dimids.size() && n; ++d) n = mul(*n, dim_len[v.dimids[d]]);
+    return n.value_or(UINT64_MAX);
+  };
+  // Records hold each record variable's slice, padded to 4 bytes unless there is only one.
+  const auto record_vars = std::count_if(vars.begin(), vars.end(), [](const VarLayout& x) { return x.record; });
+  std::uint64_t record_size = 0;
+  for (const auto& x : vars) {
+    if (x.record)
+      record_size = add_sat(record_size, record_vars == 1 ? var_bytes(x) : add_sat(var_bytes(x), 3) / 4 * 4);
+  }
+  std::vector<std::uint64_t> ends;
+  for (const auto& v : vars) {
+    const std::uint64_t bytes = var_bytes(v);
+    if (!v.record) {
+      ends.push_back(add_sat(v.begin, bytes));
+    } else if (numrecs == 0 || streaming) {
+      ends.push_back(v.begin);  // nothing stored yet, or a length only the file size tells
+    } else {
+      const auto before_last = mul(numrecs - 1, record_size);
+      ends.push_back(before_last ? add_sat(add_sat(v.begin, *before_last), bytes) : UINT64_MAX);
+    }
+  }
+  return ends;
+}
+
 }  // namespace
 
-brickfmt::Result<ClassicLayout> check_classic_header(const std::string& path) {
-  BRICKFMT_ASSIGN_OR_RETURN(FileHandle file, FileHandle::open(path));
+brickfmt::Result<ClassicLayout> check_classic_header(const ByteSource& file) {
+  const std::string& path = file.name();
   ClassicLayout out;
   out.file_size = file.size();
   std::vector<std::byte> b(static_cast<std::size_t>(std::min<std::uint64_t>(file.size(), kMaxHeaderBytes)));
@@ -197,53 +274,12 @@ brickfmt::Result<ClassicLayout> check_classic_header(const std::string& path) {
   p.be(4);
   const std::uint64_t numrecs = cdf5 ? p.be(8) : p.be(4);
   const bool streaming = numrecs == (cdf5 ? UINT64_MAX : 0xFFFFFFFFu);
-
-  std::vector<std::uint64_t> dim_len;
-  {
-    const std::uint64_t n = p.list(10, "dimension");
-    std::set<std::string> seen;
-    bool record_seen = false;
-    for (std::uint64_t i = 0; i < n && !p.failed(); ++i) {
-      const std::string nm = p.name("dimension");
-      const std::uint64_t len = p.count();
-      if (p.failed()) break;
-      if (!seen.insert(nm).second) p.fail("dimension '" + nm + "' appears twice");
-      if (len == 0 && std::exchange(record_seen, true)) p.fail("a second record (unlimited) dimension '" + nm + "'");
-      dim_len.push_back(len);
-    }
-  }
+  const std::vector<std::uint64_t> dim_len = parse_dimensions(p);
   p.attributes("the file");
   std::vector<VarLayout> vars;
-  {
-    const std::uint64_t n = p.list(11, "variable");
-    std::set<std::string> seen;
-    for (std::uint64_t i = 0; i < n && !p.failed(); ++i) {
-      VarLayout v;
-      const std::string nm = p.name("variable");
-      if (!p.failed() && !seen.insert(nm).second) p.fail("variable '" + nm + "' appears twice");
-      const std::uint64_t nd = p.count();
-      if (!p.failed() && nd > kMaxVarDims) p.fail("variable '" + nm + "' has " + std::to_string(nd) + " dimensions");
-      for (std::uint64_t d = 0; d < nd && !p.failed(); ++d) {
-        const std::uint64_t id = p.count();
-        if (p.failed()) break;
-        if (id >= dim_len.size()) {
-          p.fail("variable '" + nm + "' names dimension id " + std::to_string(id) + " of " +
-                 std::to_string(dim_len.size()));
-        } else if (dim_len[id] == 0 && d != 0) {
-          p.fail("variable '" + nm + "' has the record dimension in place " + std::to_string(d) + " (only first)");
-        }
-        v.dimids.push_back(id);
-      }
-      p.attributes(("variable '" + nm + "'").c_str());
-      const std::uint64_t type = p.be(4);
-      v.elem = nc_type_size(type, cdf5);
-      if (!p.failed() && v.elem == 0) p.fail("variable '" + nm + "' has unknown type " + std::to_string(type));
-      p.count();  // vsize: redundant, and wrong for variables over 4 GiB in CDF-2
-      v.begin = p.be(version == 1 ? 4 : 8);
-      v.record = !v.dimids.empty() && !p.failed() && dim_len[v.dimids[0]] == 0;
-      vars.push_back(std::move(v));
-    }
-  }
+  std::set<std::string> seen;
+  for (std::uint64_t i = 0, n = p.list(11, "variable"); i < n && !p.failed(); ++i)
+    vars.push_back(parse_variable(p, dim_len, cdf5, version, seen));
   if (p.beyond()) return out;  // a header over kMaxHeaderBytes: left to NetCDF-C unchecked
   if (p.failed()) return brickfmt::corrupt(p.error());
   const std::uint64_t header_end = p.pos();
@@ -253,31 +289,7 @@ brickfmt::Result<ClassicLayout> check_classic_header(const std::string& path) {
                                std::to_string(vars[i].begin) + ", inside the " + std::to_string(header_end) +
                                "-byte header");
   }
-
-  // Bytes of one record (record variables) or of the whole variable; UINT64_MAX past 2^63.
-  auto var_bytes = [&](const VarLayout& v) {
-    std::optional<std::uint64_t> n = v.elem;
-    for (std::size_t d = v.record ? 1 : 0; d < v.dimids.size() && n; ++d) n = mul(*n, dim_len[v.dimids[d]]);
-    return n.value_or(UINT64_MAX);
-  };
-  // Records hold each record variable's slice, padded to 4 bytes unless there is only one.
-  const auto record_vars = std::count_if(vars.begin(), vars.end(), [](const VarLayout& x) { return x.record; });
-  std::uint64_t record_size = 0;
-  for (const auto& x : vars) {
-    if (x.record)
-      record_size = add_sat(record_size, record_vars == 1 ? var_bytes(x) : add_sat(var_bytes(x), 3) / 4 * 4);
-  }
-  for (const auto& v : vars) {
-    const std::uint64_t bytes = var_bytes(v);
-    if (!v.record) {
-      out.var_end.push_back(add_sat(v.begin, bytes));
-    } else if (numrecs == 0 || streaming) {
-      out.var_end.push_back(v.begin);  // nothing stored yet, or a length only the file size tells
-    } else {
-      const auto before_last = mul(numrecs - 1, record_size);
-      out.var_end.push_back(before_last ? add_sat(add_sat(v.begin, *before_last), bytes) : UINT64_MAX);
-    }
-  }
+  out.var_end = variable_ends(vars, dim_len, numrecs, streaming);
   out.checked = true;
   return out;
 }

@@ -4,7 +4,7 @@
 // and it zero-fills reads past the end of a truncated file instead of failing;
 // the extents computed here turn both into error values.
 //
-//   BRICKFMT_ASSIGN_OR_RETURN(ClassicLayout layout, check_classic_header(path));
+//   BRICKFMT_ASSIGN_OR_RETURN(ClassicLayout layout, check_classic_header(source));
 //   if (layout.checked && layout.var_end[varid] > layout.file_size) ... truncated
 #pragma once
 
@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "brickfmt/status.hpp"
+#include "byte_source.hpp"
 
 namespace brickconv::detail {
 
@@ -25,6 +26,6 @@ struct ClassicLayout {
 // Errors: kIo (unreadable), kCorrupt (anything the specification forbids:
 // bad tags, counts past the end of the file, empty or duplicate names, unknown
 // types, dimension ids out of range, a record dimension that is not first).
-brickfmt::Result<ClassicLayout> check_classic_header(const std::string& path);
+brickfmt::Result<ClassicLayout> check_classic_header(const ByteSource& file);
 
 }  // namespace brickconv::detail

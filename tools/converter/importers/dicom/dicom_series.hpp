@@ -1,13 +1,17 @@
 // The DICOM importer's pieces (dicom_importer.cpp is the plugin):
+//   dicom_files.cpp   finds the files of the input and reads their headers;
+//   dicom_input.cpp   the VolumeInput: one frame per z, decoded and rescaled;
 //   dicom_header.cpp  reads one file's header through GDCM into a DicomObject;
 //   dicom_structure.cpp checks a file is well-formed before GDCM reads it;
 //   dicom_codecs.cpp  decodes RLE and checks JPEG/JPEG-LS/JPEG 2000 frame headers;
 //   dicom_series.cpp  groups objects into series, picks one, orders its slices
 //                     along the slice normal and plans the value rescale.
-// Only dicom_header.cpp, dicom_importer.cpp and dicom_structure.cpp (for the
-// dictionary) include GDCM.
+// Only dicom_header.cpp, dicom_input.cpp and dicom_structure.cpp (for the
+// dictionary) include GDCM. Every byte is read through the byte-source seam
+// (GDCM through a std::istream over a ByteSource), so a series can be read
+// from memory.
 //
-//   BRICKFMT_ASSIGN_OR_RETURN(auto obj, read_dicom_header(path, /*named=*/true));
+//   BRICKFMT_ASSIGN_OR_RETURN(auto obj, read_dicom_header(*files, path, /*named=*/true, &seen));
 //   auto series = group_series(objects);
 //   BRICKFMT_ASSIGN_OR_RETURN(SliceStack stack, order_slices(objects, series[i]));
 #pragma once
@@ -22,7 +26,8 @@
 
 #include "brickfmt/status.hpp"
 #include "brickfmt/types.hpp"
-#include "data_source.hpp"
+#include "byte_source.hpp"
+#include "volume_input.hpp"
 
 namespace brickconv::detail {
 
@@ -90,6 +95,13 @@ class GdcmGuard {
   std::unique_lock<std::mutex> lock_;
 };
 
+// What a file says it is, as far as it could be read: a damaged file's
+// series is known when the damage lies after Series Instance UID.
+struct DicomIdentity {
+  std::string media_storage_sop_class;  // (0002,0002)
+  std::string series_uid;               // (0020,000E), top level
+};
+
 // Where a file's Pixel Data lie, found by walking the whole file's structure.
 struct DicomLayout {
   std::string transfer_syntax;          // (0002,0010)
@@ -100,20 +112,27 @@ struct DicomLayout {
   std::uint64_t pixel_value_offset = 0, pixel_value_length = 0;
   // Encapsulated: each fragment's data (offset, length) after the Basic Offset Table.
   std::vector<std::pair<std::uint64_t, std::uint32_t>> fragments;
+  // Zero bytes after the last element, ignored as GDCM, DCMTK and pydicom do
+  // (scanners pad files; one GE MR series carries 2.5 MB of them).
+  std::uint64_t trailing_zero_bytes = 0;
 };
 
 // Checks that `file` is a well-formed DICOM Part 10 file (preamble, File Meta
 // Information, every element, sequence, item and fragment inside its container
 // and the file) without GDCM, which aborts on many malformed files. A Pixel
-// Data element cut short by the end of the file is reported, not an error.
+// Data element cut short by the end of the file is reported, not an error;
+// zero bytes after the last top-level element are padding. `seen` (optional)
+// receives what the file says it is, also when it is malformed.
 // Errors: kCorrupt naming the byte, kUnsupported (deflated transfer syntax).
-brickfmt::Result<DicomLayout> check_dicom_structure(const FileHandle& file, const std::string& path);
+brickfmt::Result<DicomLayout> check_dicom_structure(const ByteSource& file, DicomIdentity* seen = nullptr);
 
 // Reads the header (everything before Pixel Data) of one file. Returns nullopt
 // for files that are not DICOM, unless `named` (the user named this file):
-// then that is an error too. Errors: kIo, kCorrupt (a DICOM file whose header
-// cannot be read), kUnsupported.
-brickfmt::Result<std::optional<DicomObject>> read_dicom_header(const std::string& path, bool named);
+// then that is an error too. `seen` (optional) receives what the file says it
+// is, as far as it could be read. Errors: kIo, kCorrupt (a DICOM file whose
+// header cannot be read), kUnsupported.
+brickfmt::Result<std::optional<DicomObject>> read_dicom_header(const InputFiles& files, const std::string& path,
+                                                               bool named, DicomIdentity* seen = nullptr);
 
 // Decodes one RLE Lossless frame (PS3.5 Annex G) into `out`: `pixels` pixels
 // of `samples` interleaved samples, each `bytes_per_sample` little-endian bytes.
@@ -129,6 +148,31 @@ brickfmt::Status decode_rle_frame(std::span<const std::byte> fragment, std::uint
 brickfmt::Status check_codestream_header(std::span<const std::byte> head, const std::string& transfer_syntax,
                                          std::uint32_t columns, std::uint32_t rows, std::uint32_t samples,
                                          std::uint32_t bits_allocated, const std::string& where);
+
+// The files of the input: a directory (searched recursively), a file, or a
+// list of files and directories (ImportOptions::more_inputs).
+struct InputFile {
+  std::string path;
+  bool named;  // given by the user, not found in a directory
+};
+brickfmt::Result<std::vector<InputFile>> collect_files(const InputFiles& files, const std::string& path,
+                                                       const ImportOptions& options);
+
+// A DICOM file that could not be read: why, and what it said it was.
+struct DamagedFile {
+  std::string path, why;
+  DicomIdentity identity;
+};
+// Every file's header: the image objects, and what was skipped.
+struct ScannedFiles {
+  std::vector<DicomObject> objects;
+  std::vector<DamagedFile> damaged;  // DICOM files (magic or .dcm name) found in a directory, unreadable
+  std::size_t not_dicom = 0, no_pixels = 0;
+  std::string skipped_example;  // a file that is not DICOM, or has no pixel data
+};
+// Reads every file's header. A named file that cannot be read is an error;
+// one found in a directory is listed as damaged. Errors: kIo, kCorrupt, kUnsupported.
+brickfmt::Result<ScannedFiles> scan_files(const InputFiles& files, const std::vector<InputFile>& inputs);
 
 // One series: the objects sharing a Series Instance UID.
 struct DicomSeries {
@@ -170,13 +214,15 @@ struct SliceStack {
   bool has_orientation = false;
   std::string spacing_source;  // how spacing z was found
   std::vector<std::string> warnings;
-  std::string gaps;  // the uneven steps found, for the metadata ("" = even)
+  std::string gaps;                  // the uneven steps found, for the metadata ("" = even)
+  std::uint64_t missing_slices = 0;  // slices the gaps that are whole multiples of the step leave out
 };
 
 // Orders the series' frames by Image Position (Patient) projected on the slice
 // normal (never by file name or Instance Number), and derives spacing, origin
 // (the first slice's position) and directions. Uneven or missing slices give
-// a warning listing the gaps. Errors: kCorrupt (no position in a series of
+// a warning listing the gaps; a gap of about a whole number (2 or more) of
+// steps counts the slices it leaves out in missing_slices. Errors: kCorrupt (no position in a series of
 // several slices, two slices at one position, orientation not orthonormal).
 brickfmt::Result<SliceStack> order_slices(const std::vector<DicomObject>& objects, const DicomSeries& s);
 

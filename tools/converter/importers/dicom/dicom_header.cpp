@@ -21,10 +21,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <istream>
+#include <span>
 #include <sstream>
+#include <streambuf>
 #include <tuple>
 
-#include "data_source.hpp"
 #include "dicom_series.hpp"
 #include "importer_common.hpp"
 
@@ -199,76 +201,85 @@ void check_pixel_layout(const DicomLayout& layout, DicomObject& o) {
   o.fragments = layout.fragments;
 }
 
-// Positions, orientations, rescale and spacing, frame by frame.
-Status read_geometry(const gdcm::DataSet& ds, const std::string& ipp_text, DicomObject& o) {
-  const std::string where = "'" + o.path + "': ";
-  const gdcm::Tag kShared(0x5200, 0x9229), kPerFrame(0x5200, 0x9230);
-  const gdcm::Tag kPlanePosition(0x0020, 0x9113), kPlaneOrientation(0x0020, 0x9116);
-  const gdcm::Tag kPixelMeasures(0x0028, 0x9110), kValueTransform(0x0028, 0x9145);
-  const gdcm::Tag kIPP(0x0020, 0x0032), kIOP(0x0020, 0x0037), kPixelSpacing(0x0028, 0x0030);
-  const gdcm::Tag kThickness(0x0018, 0x0050), kBetween(0x0018, 0x0088);
-  const gdcm::Tag kIntercept(0x0028, 0x1052), kSlope(0x0028, 0x1053), kRescaleType(0x0028, 0x1054);
+const gdcm::Tag kPlanePosition(0x0020, 0x9113), kPlaneOrientation(0x0020, 0x9116);
+const gdcm::Tag kPixelMeasures(0x0028, 0x9110), kValueTransform(0x0028, 0x9145);
+const gdcm::Tag kIPP(0x0020, 0x0032), kIOP(0x0020, 0x0037), kPixelSpacing(0x0028, 0x0030);
+const gdcm::Tag kThickness(0x0018, 0x0050), kBetween(0x0018, 0x0088);
+const gdcm::Tag kIntercept(0x0028, 0x1052), kSlope(0x0028, 0x1053), kRescaleType(0x0028, 0x1054);
 
-  gdcm::SmartPointer<gdcm::SequenceOfItems> shared_sq, per_frame_sq;
-  const gdcm::DataSet* shared = first_item(ds, kShared, shared_sq);
-  if (ds.FindDataElement(kPerFrame)) per_frame_sq = ds.GetDataElement(kPerFrame).GetValueAsSQ();
-  bool per_frame = per_frame_sq && per_frame_sq->GetNumberOfItems() > 0;
-  if (per_frame && per_frame_sq->GetNumberOfItems() != o.frames) {
-    o.notes.push_back(where + "the Per-frame Functional Groups hold " +
-                      std::to_string(per_frame_sq->GetNumberOfItems()) + " items for " + std::to_string(o.frames) +
-                      " frames; they are ignored");
-    per_frame = false;
+// An enhanced object's Shared and Per-frame Functional Groups (either may be
+// absent): a value is the frame's own, else the shared one, else the
+// top-level attribute.
+class FunctionalGroups {
+ public:
+  FunctionalGroups(const gdcm::DataSet& ds, DicomObject& o) : ds_(ds) {
+    const gdcm::Tag kShared(0x5200, 0x9229), kPerFrame(0x5200, 0x9230);
+    shared_ = first_item(ds, kShared, shared_sq_);
+    if (ds.FindDataElement(kPerFrame)) per_frame_sq_ = ds.GetDataElement(kPerFrame).GetValueAsSQ();
+    per_frame_ = per_frame_sq_ && per_frame_sq_->GetNumberOfItems() > 0;
+    if (per_frame_ && per_frame_sq_->GetNumberOfItems() != o.frames) {
+      o.notes.push_back("'" + o.path + "': the Per-frame Functional Groups hold " +
+                        std::to_string(per_frame_sq_->GetNumberOfItems()) + " items for " + std::to_string(o.frames) +
+                        " frames; they are ignored");
+      per_frame_ = false;
+    }
   }
-  auto frame_group = [&](std::uint64_t f) -> const gdcm::DataSet* {
-    return per_frame ? &per_frame_sq->GetItem(static_cast<gdcm::SequenceOfItems::SizeType>(f + 1)).GetNestedDataSet()
-                     : nullptr;
-  };
-  // A functional-group value: this frame's, else the shared one, else the top-level attribute.
-  auto grouped = [&](const gdcm::DataSet* fg, const gdcm::Tag& macro, const gdcm::Tag& attr) {
-    std::string v = macro_text(fg, macro, attr);
-    if (v.empty()) v = macro_text(shared, macro, attr);
-    if (v.empty()) v = raw_text(ds, attr);
+  const gdcm::DataSet* frame(std::uint64_t f) const {
+    return per_frame_ ? &per_frame_sq_->GetItem(static_cast<gdcm::SequenceOfItems::SizeType>(f + 1)).GetNestedDataSet()
+                      : nullptr;
+  }
+  const gdcm::DataSet* shared() const { return shared_; }
+  std::string value(std::uint64_t f, const gdcm::Tag& macro, const gdcm::Tag& attr) const {
+    std::string v = macro_text(frame(f), macro, attr);
+    if (v.empty()) v = macro_text(shared_, macro, attr);
+    if (v.empty()) v = raw_text(ds_, attr);
     return v;
-  };
+  }
 
-  if (auto ps = numbers(grouped(frame_group(0), kPixelMeasures, kPixelSpacing), 2)) {
+ private:
+  const gdcm::DataSet& ds_;
+  gdcm::SmartPointer<gdcm::SequenceOfItems> shared_sq_, per_frame_sq_;
+  const gdcm::DataSet* shared_ = nullptr;
+  bool per_frame_ = false;
+};
+
+// Pixel spacing, slice thickness and spacing, rescale type (the first frame's).
+void read_measures(const gdcm::DataSet& ds, const FunctionalGroups& groups, DicomObject& o) {
+  if (auto ps = numbers(groups.value(0, kPixelMeasures, kPixelSpacing), 2)) {
     o.pixel_spacing = std::array<double, 2>{(*ps)[0], (*ps)[1]};
     o.pixel_spacing_source = "PixelSpacing";
   } else if (auto ips = numbers(raw_text(ds, gdcm::Tag(0x0018, 0x1164)), 2)) {
     o.pixel_spacing = std::array<double, 2>{(*ips)[0], (*ips)[1]};
     o.pixel_spacing_source = "ImagerPixelSpacing (at the detector; no Pixel Spacing)";
   }
-  o.slice_thickness = number(grouped(frame_group(0), kPixelMeasures, kThickness));
-  o.spacing_between_slices = number(grouped(frame_group(0), kPixelMeasures, kBetween));
-  o.rescale_type = grouped(frame_group(0), kValueTransform, kRescaleType);
+  o.slice_thickness = number(groups.value(0, kPixelMeasures, kThickness));
+  o.spacing_between_slices = number(groups.value(0, kPixelMeasures, kBetween));
+  o.rescale_type = groups.value(0, kValueTransform, kRescaleType);
+}
 
-  // RT Dose scales its values by Dose Grid Scaling, not Rescale Slope.
-  std::optional<double> dose_scaling;
-  if (o.modality == "RTDOSE") dose_scaling = number(raw_text(ds, gdcm::Tag(0x3004, 0x000e)));
-  std::vector<double> grid_offsets;
-  if (o.frames > 1) {
-    if (auto v = numbers(raw_text(ds, gdcm::Tag(0x3004, 0x000c)), o.frames)) grid_offsets = *v;
-  }
-
+// Each frame's orientation, position and rescale; returns how many frames
+// carry a position of their own (Plane Position Sequence).
+Result<std::size_t> read_frames(const FunctionalGroups& groups, const std::string& ipp_text,
+                                std::optional<double> dose_scaling, DicomObject& o) {
+  const std::string where = "'" + o.path + "': ";
   o.positions.resize(o.frames);
   o.orientations.resize(o.frames);
   o.slopes.assign(o.frames, 1.0);
   o.intercepts.assign(o.frames, 0.0);
   std::size_t per_frame_positions = 0;
   for (std::uint64_t f = 0; f < o.frames; ++f) {
-    const gdcm::DataSet* fg = frame_group(f);
-    if (auto iop = numbers(grouped(fg, kPlaneOrientation, kIOP), 6)) {
+    if (auto iop = numbers(groups.value(f, kPlaneOrientation, kIOP), 6)) {
       Vec6d v{};
       std::copy(iop->begin(), iop->end(), v.begin());
       o.orientations[f] = v;
     }
-    std::string pos_text = macro_text(fg, kPlanePosition, kIPP);
+    std::string pos_text = macro_text(groups.frame(f), kPlanePosition, kIPP);
     if (!pos_text.empty()) ++per_frame_positions;
     if (pos_text.empty() && o.frames == 1) pos_text = ipp_text;
-    if (pos_text.empty()) pos_text = macro_text(shared, kPlanePosition, kIPP);
+    if (pos_text.empty()) pos_text = macro_text(groups.shared(), kPlanePosition, kIPP);
     if (auto p = numbers(pos_text, 3)) o.positions[f] = std::array<double, 3>{(*p)[0], (*p)[1], (*p)[2]};
-    const std::string slope = grouped(fg, kValueTransform, kSlope);
-    const std::string intercept = grouped(fg, kValueTransform, kIntercept);
+    const std::string slope = groups.value(f, kValueTransform, kSlope);
+    const std::string intercept = groups.value(f, kValueTransform, kIntercept);
     if (!slope.empty()) {
       auto s = number(slope);
       if (!s) return brickfmt::corrupt(where + "Rescale Slope '" + slope + "' is not a number");
@@ -282,38 +293,168 @@ Status read_geometry(const gdcm::DataSet& ds, const std::string& ipp_text, Dicom
       o.intercepts[f] = *b;
     }
   }
+  return per_frame_positions;
+}
+
+// A multi-frame object without per-frame positions: its frames placed along
+// the slice normal from Image Position, by Grid Frame Offset Vector (RT Dose)
+// or by the slice spacing.
+void place_frames_along_normal(const std::string& ipp_text, const std::vector<double>& grid_offsets, DicomObject& o) {
+  auto base = numbers(ipp_text, 3);
+  const auto& iop = o.orientations[0];
+  if (!base || !iop) {
+    std::fill(o.positions.begin(), o.positions.end(), std::nullopt);
+    o.position_source = "";
+    return;
+  }
+  const double n[3] = {(*iop)[1] * (*iop)[5] - (*iop)[2] * (*iop)[4], (*iop)[2] * (*iop)[3] - (*iop)[0] * (*iop)[5],
+                       (*iop)[0] * (*iop)[4] - (*iop)[1] * (*iop)[3]};
+  double step = 0;
+  if (grid_offsets.empty()) {
+    step = o.spacing_between_slices.value_or(o.slice_thickness.value_or(1.0));
+    o.notes.push_back("'" + o.path + "': its " + std::to_string(o.frames) +
+                      " frames carry no positions; they are stacked in file order along the slice normal, " +
+                      format_double(step) + " apart (from " +
+                      (o.spacing_between_slices ? "Spacing Between Slices"
+                       : o.slice_thickness      ? "Slice Thickness"
+                                                : "nothing: 1 assumed") +
+                      ")");
+    o.position_source = "ImagePositionPatient + frame index x spacing";
+  } else {
+    o.position_source = "ImagePositionPatient + GridFrameOffsetVector";
+  }
+  for (std::uint64_t f = 0; f < o.frames; ++f) {
+    const double off = grid_offsets.empty() ? step * static_cast<double>(f) : grid_offsets[f] - grid_offsets[0];
+    o.positions[f] = std::array<double, 3>{(*base)[0] + off * n[0], (*base)[1] + off * n[1], (*base)[2] + off * n[2]};
+  }
+}
+
+// Positions, orientations, rescale and spacing, frame by frame.
+Status read_geometry(const gdcm::DataSet& ds, const std::string& ipp_text, DicomObject& o) {
+  const FunctionalGroups groups(ds, o);
+  read_measures(ds, groups, o);
+  // RT Dose scales its values by Dose Grid Scaling, not Rescale Slope.
+  std::optional<double> dose_scaling;
+  if (o.modality == "RTDOSE") dose_scaling = number(raw_text(ds, gdcm::Tag(0x3004, 0x000e)));
+  std::vector<double> grid_offsets;
+  if (o.frames > 1) {
+    if (auto v = numbers(raw_text(ds, gdcm::Tag(0x3004, 0x000c)), o.frames)) grid_offsets = *v;
+  }
+  BRICKFMT_ASSIGN_OR_RETURN(const std::size_t per_frame_positions, read_frames(groups, ipp_text, dose_scaling, o));
   if (dose_scaling && raw_text(ds, kSlope).empty()) o.rescale_type = "dose (DoseGridScaling)";
   o.position_source =
       per_frame_positions == o.frames && o.frames > 1 ? "PlanePositionSequence (per frame)" : "ImagePositionPatient";
-  // Multi-frame objects without per-frame positions: offsets along the normal.
-  if (o.frames > 1 && per_frame_positions < o.frames) {
-    auto base = numbers(ipp_text, 3);
-    const auto& iop = o.orientations[0];
-    if (!base || !iop) {
-      std::fill(o.positions.begin(), o.positions.end(), std::nullopt);
-      o.position_source = "";
-      return Status::ok();
-    }
-    const double n[3] = {(*iop)[1] * (*iop)[5] - (*iop)[2] * (*iop)[4], (*iop)[2] * (*iop)[3] - (*iop)[0] * (*iop)[5],
-                         (*iop)[0] * (*iop)[4] - (*iop)[1] * (*iop)[3]};
-    double step = 0;
-    if (grid_offsets.empty()) {
-      step = o.spacing_between_slices.value_or(o.slice_thickness.value_or(1.0));
-      o.notes.push_back(where + "its " + std::to_string(o.frames) +
-                        " frames carry no positions; they are stacked in file order along the slice normal, " +
-                        format_double(step) + " apart (from " +
-                        (o.spacing_between_slices ? "Spacing Between Slices"
-                         : o.slice_thickness      ? "Slice Thickness"
-                                                  : "nothing: 1 assumed") +
-                        ")");
-      o.position_source = "ImagePositionPatient + frame index x spacing";
-    } else {
-      o.position_source = "ImagePositionPatient + GridFrameOffsetVector";
-    }
-    for (std::uint64_t f = 0; f < o.frames; ++f) {
-      const double off = grid_offsets.empty() ? step * static_cast<double>(f) : grid_offsets[f] - grid_offsets[0];
-      o.positions[f] = std::array<double, 3>{(*base)[0] + off * n[0], (*base)[1] + off * n[1], (*base)[2] + off * n[2]};
-    }
+  if (o.frames > 1 && per_frame_positions < o.frames) place_frames_along_normal(ipp_text, grid_offsets, o);
+  return Status::ok();
+}
+
+// A std::istream over a ByteSource, so that GDCM reads what the importer
+// reads (a file, or bytes in memory) through the same seam.
+class SourceStreamBuf final : public std::streambuf {
+ public:
+  explicit SourceStreamBuf(const ByteSource& source) : source_(source), buf_(64 << 10) {}
+  const std::string& error() const { return error_; }
+
+ protected:
+  int_type underflow() override {
+    if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+    const std::uint64_t at = start_ + static_cast<std::uint64_t>(egptr() - eback());
+    auto n = source_.read_some(at, std::as_writable_bytes(std::span(buf_)));
+    if (!n) error_ = n.status().message();
+    start_ = at;
+    const std::size_t got = n ? *n : 0;
+    setg(buf_.data(), buf_.data(), buf_.data() + got);
+    return got ? traits_type::to_int_type(buf_[0]) : traits_type::eof();
+  }
+  pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override {
+    const std::int64_t here = static_cast<std::int64_t>(start_) + (gptr() - eback());
+    const std::int64_t base = dir == std::ios_base::beg   ? 0
+                              : dir == std::ios_base::cur ? here
+                                                          : static_cast<std::int64_t>(source_.size());
+    return seekpos(pos_type(off_type(base + off)), std::ios_base::in);
+  }
+  pos_type seekpos(pos_type pos, std::ios_base::openmode) override {
+    const std::int64_t p = static_cast<std::int64_t>(pos);
+    if (p < 0 || static_cast<std::uint64_t>(p) > source_.size()) return pos_type(off_type(-1));
+    start_ = static_cast<std::uint64_t>(p);
+    setg(buf_.data(), buf_.data(), buf_.data());  // empty: the next read fills from the new position
+    return pos;
+  }
+
+ private:
+  const ByteSource& source_;
+  std::vector<char> buf_;
+  std::uint64_t start_ = 0;  // source offset of buf_[0]
+  std::string error_;
+};
+
+// Header values as text, their padding (spaces, NULs) trimmed; binary VRs
+// through GDCM's StringFilter, which knows the byte order.
+class HeaderText {
+ public:
+  explicit HeaderText(const gdcm::File& f) : ds_(f.GetDataSet()) { sf_.SetFile(f); }
+  std::string operator()(std::uint16_t gr, std::uint16_t el) const {
+    const gdcm::Tag t(gr, el);
+    if (!ds_.FindDataElement(t)) return std::string();
+    std::string s = sf_.ToString(t);
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
+    return std::string(trim(s));
+  }
+
+ private:
+  const gdcm::DataSet& ds_;
+  gdcm::StringFilter sf_;
+};
+
+// The transfer syntax: its name, whether it is native, and whether GDCM decodes it.
+void describe_transfer_syntax(const DicomLayout& layout, const gdcm::TransferSyntax& ts, DicomObject& o) {
+  o.transfer_syntax = layout.transfer_syntax;
+  gdcm::UIDs uid;
+  o.transfer_syntax_name = uid.SetFromUID(o.transfer_syntax.c_str()) && uid.GetName() ? uid.GetName() : "unknown";
+  o.native = o.transfer_syntax == kImplicitLE || o.transfer_syntax == kExplicitLE || o.transfer_syntax == kExplicitBE;
+  o.big_endian = o.transfer_syntax == kExplicitBE;
+  o.rle = o.transfer_syntax == "1.2.840.10008.1.2.5";
+  o.transfer_syntax_lossy = ts.IsValid() && !o.native && ts.IsLossy();
+  o.decodable = o.native || (ts.IsValid() && gdcm_decodes(ts));
+}
+
+// Rows, Columns, samples, bits and frames: 16-bit numbers, defaults filled.
+Status read_pixel_fields(const HeaderText& text, DicomObject& o) {
+  const std::string where = "'" + o.path + "': ";
+  auto us = [&](std::uint16_t el, std::uint32_t fallback) -> std::optional<std::uint32_t> {
+    const std::string v = text(0x0028, el);
+    if (v.empty()) return fallback;
+    auto n = parse_uint(v);
+    if (!n || *n > 0xffff) return std::nullopt;
+    return static_cast<std::uint32_t>(*n);
+  };
+  struct Field {
+    std::uint16_t el;
+    std::uint32_t fallback;
+    std::uint32_t* dst;
+    const char* name;
+  };
+  const Field fields[] = {{0x0010, 0, &o.rows, "Rows"},
+                          {0x0011, 0, &o.columns, "Columns"},
+                          {0x0002, 1, &o.samples, "Samples per Pixel"},
+                          {0x0100, 0, &o.bits_allocated, "Bits Allocated"},
+                          {0x0101, 0, &o.bits_stored, "Bits Stored"},
+                          {0x0102, 0, &o.high_bit, "High Bit"},
+                          {0x0006, 0, &o.planar, "Planar Configuration"}};
+  for (const Field& fl : fields) {
+    auto v = us(fl.el, fl.fallback);
+    if (!v) return brickfmt::corrupt(where + fl.name + " '" + text(0x0028, fl.el) + "' is not a 16-bit number");
+    *fl.dst = *v;
+  }
+  if (text(0x0028, 0x0101).empty()) o.bits_stored = o.bits_allocated;
+  if (text(0x0028, 0x0102).empty() && o.bits_stored > 0) o.high_bit = o.bits_stored - 1;
+  o.is_signed = text(0x0028, 0x0103) == "1";
+  const std::string frames = text(0x0028, 0x0008);
+  if (!frames.empty()) {
+    auto n = parse_int(frames);
+    if (!n || *n < 1 || static_cast<std::uint64_t>(*n) > kMaxDataFiles)
+      return brickfmt::corrupt(where + "Number of Frames '" + frames + "' is not 1.." + std::to_string(kMaxDataFiles));
+    o.frames = static_cast<std::uint64_t>(*n);
   }
   return Status::ok();
 }
@@ -351,10 +492,12 @@ std::string GdcmGuard::messages() const {
   return out;
 }
 
-Result<std::optional<DicomObject>> read_dicom_header(const std::string& path, bool named) {
-  BRICKFMT_ASSIGN_OR_RETURN(FileHandle file, FileHandle::open(path));
+Result<std::optional<DicomObject>> read_dicom_header(const InputFiles& files, const std::string& path, bool named,
+                                                     DicomIdentity* seen) {
+  BRICKFMT_ASSIGN_OR_RETURN(std::unique_ptr<ByteSource> file, files.open(path));
   std::array<std::byte, 132> head{};
-  const bool magic = file.size() >= 132 && file.read_exact(0, head).is_ok() && std::memcmp(&head[128], "DICM", 4) == 0;
+  const bool magic =
+      file->size() >= 132 && file->read_exact(0, head).is_ok() && std::memcmp(&head[128], "DICM", 4) == 0;
   if (!magic) {
     if (!named) return std::optional<DicomObject>();
     return brickfmt::corrupt("'" + path +
@@ -362,44 +505,25 @@ Result<std::optional<DicomObject>> read_dicom_header(const std::string& path, bo
                              "preamble and File Meta Information are not read)");
   }
   GdcmGuard guard;
-  BRICKFMT_ASSIGN_OR_RETURN(DicomLayout layout, check_dicom_structure(file, path));
+  BRICKFMT_ASSIGN_OR_RETURN(DicomLayout layout, check_dicom_structure(*file, seen));
   DicomObject o;
   o.path = path;
   o.sop_class_uid = layout.media_storage_sop_class;
   if (!layout.has_pixel_data) return std::optional<DicomObject>(std::move(o));  // DICOMDIR, SR, ...
 
+  SourceStreamBuf buf(*file);
+  std::istream stream(&buf);
   gdcm::Reader reader;
-  reader.SetFileName(path.c_str());
+  reader.SetStream(stream);
   const std::set<gdcm::Tag> skip{kPixelData, gdcm::Tag(0x7fe0, 0x0008), gdcm::Tag(0x7fe0, 0x0009)};
   if (!reader.ReadUpToTag(kPixelData, skip)) {
-    const std::string said = guard.messages();
+    std::string said = guard.messages();
+    if (!buf.error().empty()) said += (said.empty() ? "" : "; ") + buf.error();
     return brickfmt::corrupt("'" + path + "': GDCM cannot read the header" + (said.empty() ? "" : " (" + said + ")"));
   }
   const gdcm::File& f = reader.GetFile();
-  const gdcm::DataSet& ds = f.GetDataSet();
-  gdcm::StringFilter sf;
-  sf.SetFile(f);
-  auto text = [&](std::uint16_t gr, std::uint16_t el) {
-    const gdcm::Tag t(gr, el);
-    if (!ds.FindDataElement(t)) return std::string();
-    std::string s = sf.ToString(t);
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
-    return std::string(trim(s));
-  };
-
-  const std::string where = "'" + path + "': ";
-  const gdcm::TransferSyntax& ts = f.GetHeader().GetDataSetTransferSyntax();
-  o.transfer_syntax = layout.transfer_syntax;
-  {
-    gdcm::UIDs uid;
-    o.transfer_syntax_name = uid.SetFromUID(o.transfer_syntax.c_str()) && uid.GetName() ? uid.GetName() : "unknown";
-  }
-  o.native = o.transfer_syntax == kImplicitLE || o.transfer_syntax == kExplicitLE || o.transfer_syntax == kExplicitBE;
-  o.big_endian = o.transfer_syntax == kExplicitBE;
-  o.rle = o.transfer_syntax == "1.2.840.10008.1.2.5";
-  o.transfer_syntax_lossy = ts.IsValid() && !o.native && ts.IsLossy();
-  o.decodable = o.native || (ts.IsValid() && gdcm_decodes(ts));
-
+  const HeaderText text(f);
+  describe_transfer_syntax(layout, f.GetHeader().GetDataSetTransferSyntax(), o);
   o.sop_class_uid = text(0x0008, 0x0016);
   o.sop_instance_uid = text(0x0008, 0x0018);
   o.series_uid = text(0x0020, 0x000e);
@@ -407,48 +531,14 @@ Result<std::optional<DicomObject>> read_dicom_header(const std::string& path, bo
   o.series_number = parse_int(text(0x0020, 0x0011));
   o.instance_number = parse_int(text(0x0020, 0x0013));
   o.photometric = text(0x0028, 0x0004);
-  auto us = [&](std::uint16_t el, std::uint32_t fallback) -> std::optional<std::uint32_t> {
-    const std::string v = text(0x0028, el);
-    if (v.empty()) return fallback;
-    auto n = parse_uint(v);
-    if (!n || *n > 0xffff) return std::nullopt;
-    return static_cast<std::uint32_t>(*n);
-  };
-  struct Field {
-    std::uint16_t el;
-    std::uint32_t fallback;
-    std::uint32_t* dst;
-    const char* name;
-  };
-  const Field fields[] = {{0x0010, 0, &o.rows, "Rows"},
-                          {0x0011, 0, &o.columns, "Columns"},
-                          {0x0002, 1, &o.samples, "Samples per Pixel"},
-                          {0x0100, 0, &o.bits_allocated, "Bits Allocated"},
-                          {0x0101, 0, &o.bits_stored, "Bits Stored"},
-                          {0x0102, 0, &o.high_bit, "High Bit"},
-                          {0x0006, 0, &o.planar, "Planar Configuration"}};
-  for (const Field& fl : fields) {
-    auto v = us(fl.el, fl.fallback);
-    if (!v) return brickfmt::corrupt(where + fl.name + " '" + text(0x0028, fl.el) + "' is not a 16-bit number");
-    *fl.dst = *v;
-  }
-  if (text(0x0028, 0x0101).empty()) o.bits_stored = o.bits_allocated;
-  if (text(0x0028, 0x0102).empty() && o.bits_stored > 0) o.high_bit = o.bits_stored - 1;
-  o.is_signed = text(0x0028, 0x0103) == "1";
-  const std::string frames = text(0x0028, 0x0008);
-  if (!frames.empty()) {
-    auto n = parse_int(frames);
-    if (!n || *n < 1 || static_cast<std::uint64_t>(*n) > kMaxDataFiles)
-      return brickfmt::corrupt(where + "Number of Frames '" + frames + "' is not 1.." + std::to_string(kMaxDataFiles));
-    o.frames = static_cast<std::uint64_t>(*n);
-  }
+  BRICKFMT_RETURN_IF_ERROR(read_pixel_fields(text, o));
   o.lossy = o.transfer_syntax_lossy || text(0x0028, 0x2110) == "01";
 
   o.has_pixel_data = o.rows > 0 && o.columns > 0;
   if (o.has_pixel_data) check_pixel_layout(layout, o);
   if (!o.has_pixel_data) return std::optional<DicomObject>(std::move(o));
 
-  BRICKFMT_RETURN_IF_ERROR(read_geometry(ds, text(0x0020, 0x0032), o));
+  BRICKFMT_RETURN_IF_ERROR(read_geometry(f.GetDataSet(), text(0x0020, 0x0032), o));
   for (const AttributeName& a : kCopied) {
     const std::string v = text(a.tag.GetGroup(), a.tag.GetElement());
     if (!v.empty()) brickfmt::set_metadata(o.attributes, std::string("dicom.") + a.keyword, v);

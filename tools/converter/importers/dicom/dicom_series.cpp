@@ -136,25 +136,22 @@ Status check_series_consistency(const std::vector<DicomObject>& objects, const D
   return Status::ok();
 }
 
-Result<SliceStack> order_slices(const std::vector<DicomObject>& objects, const DicomSeries& s) {
-  SliceStack st;
-  struct Frame {
-    SliceRef ref;
-    const DicomObject* obj;
-  };
-  std::vector<Frame> frames;
-  for (std::size_t i : s.objects) {
-    for (std::uint64_t f = 0; f < objects[i].frames; ++f) frames.push_back({{i, f}, &objects[i]});
-  }
-  const DicomObject& first = *frames.front().obj;
-  if (first.pixel_spacing) {
-    st.spacing[0] = (*first.pixel_spacing)[1];  // column spacing: between pixels of a row (x)
-    st.spacing[1] = (*first.pixel_spacing)[0];  // row spacing: between rows (y)
-  } else {
-    st.warnings.push_back("'" + first.path + "': no Pixel Spacing; in-plane spacing 1 assumed");
-  }
+namespace {
 
-  // Orientation: one for the whole series.
+struct Frame {
+  SliceRef ref;
+  const DicomObject* obj;
+};
+
+struct Placed {
+  Frame f;
+  V3 pos;
+  double d;  // position along the slice normal
+};
+
+// One orientation for the whole series: its row, column and normal directions.
+Status series_orientation(const std::vector<Frame>& frames, SliceStack& st) {
+  const DicomObject& first = *frames.front().obj;
   const auto& iop0 = first.orientations[0];
   for (const Frame& f : frames) {
     const auto& iop = f.obj->orientations[f.ref.frame];
@@ -183,57 +180,55 @@ Result<SliceStack> order_slices(const std::vector<DicomObject>& objects, const D
     c = scale(c, 1 / nc);
     st.has_orientation = true;
   }
-  const V3 n = cross(r, c);
-  st.axes = {r, c, n};
+  st.axes = {r, c, cross(r, c)};
+  return Status::ok();
+}
 
-  // One slice: nothing to order; spacing z from the header if it says.
-  if (frames.size() == 1) {
-    st.slices = {frames[0].ref};
-    const auto& pos = first.positions[0];
-    if (pos) st.origin = *pos;
-    if (!iop0 || !pos)
-      st.warnings.push_back("'" + first.path + "': no Image " + std::string(iop0 ? "Position" : "Orientation") +
-                            " (Patient); a single slice at the origin, axes along x and y, is assumed");
-    if (first.spacing_between_slices && *first.spacing_between_slices > 0) {
-      st.spacing[2] = *first.spacing_between_slices;
-      st.spacing_source = "SpacingBetweenSlices (a single slice)";
-    } else if (first.slice_thickness && *first.slice_thickness > 0) {
-      st.spacing[2] = *first.slice_thickness;
-      st.spacing_source = "SliceThickness (a single slice)";
-    } else {
-      st.spacing_source = "none (a single slice; 1 assumed)";
-    }
-    return st;
+// One slice: nothing to order; spacing z from the header if it says.
+void stack_single_slice(const Frame& frame, SliceStack& st) {
+  const DicomObject& first = *frame.obj;
+  const auto& iop0 = first.orientations[0];
+  st.slices = {frame.ref};
+  const auto& pos = first.positions[0];
+  if (pos) st.origin = *pos;
+  if (!iop0 || !pos)
+    st.warnings.push_back("'" + first.path + "': no Image " + std::string(iop0 ? "Position" : "Orientation") +
+                          " (Patient); a single slice at the origin, axes along x and y, is assumed");
+  if (first.spacing_between_slices && *first.spacing_between_slices > 0) {
+    st.spacing[2] = *first.spacing_between_slices;
+    st.spacing_source = "SpacingBetweenSlices (a single slice)";
+  } else if (first.slice_thickness && *first.slice_thickness > 0) {
+    st.spacing[2] = *first.slice_thickness;
+    st.spacing_source = "SliceThickness (a single slice)";
+  } else {
+    st.spacing_source = "none (a single slice; 1 assumed)";
   }
+}
 
-  // One multi-frame object without frame geometry (secondary capture, cine):
-  // its frames in file order, as every viewer shows them.
-  const bool no_positions = std::none_of(frames.begin(), frames.end(),
-                                         [](const Frame& f) { return f.obj->positions[f.ref.frame].has_value(); });
-  if (s.objects.size() == 1 && (!iop0 || no_positions)) {
-    for (const Frame& f : frames) st.slices.push_back(f.ref);
-    if (first.positions[0]) st.origin = *first.positions[0];
-    st.spacing[2] = first.spacing_between_slices.value_or(first.slice_thickness.value_or(1.0));
-    if (!(st.spacing[2] > 0)) st.spacing[2] = 1.0;
-    st.spacing_source = first.spacing_between_slices ? "SpacingBetweenSlices (frames without positions)"
-                        : first.slice_thickness      ? "SliceThickness (frames without positions)"
-                                                     : "none (frames without positions; 1 assumed)";
-    st.warnings.push_back("'" + first.path + "': its " + std::to_string(frames.size()) +
-                          " frames carry no Image Position (Patient)" + (iop0 ? "" : " nor Orientation") +
-                          "; they are stacked in file order, " + format_double(st.spacing[2]) + " apart");
-    return st;
-  }
+// One multi-frame object without frame geometry (secondary capture, cine):
+// its frames in file order, as every viewer shows them.
+void stack_in_file_order(const std::vector<Frame>& frames, SliceStack& st) {
+  const DicomObject& first = *frames.front().obj;
+  const auto& iop0 = first.orientations[0];
+  for (const Frame& f : frames) st.slices.push_back(f.ref);
+  if (first.positions[0]) st.origin = *first.positions[0];
+  st.spacing[2] = first.spacing_between_slices.value_or(first.slice_thickness.value_or(1.0));
+  if (!(st.spacing[2] > 0)) st.spacing[2] = 1.0;
+  st.spacing_source = first.spacing_between_slices ? "SpacingBetweenSlices (frames without positions)"
+                      : first.slice_thickness      ? "SliceThickness (frames without positions)"
+                                                   : "none (frames without positions; 1 assumed)";
+  st.warnings.push_back("'" + first.path + "': its " + std::to_string(frames.size()) +
+                        " frames carry no Image Position (Patient)" + (iop0 ? "" : " nor Orientation") +
+                        "; they are stacked in file order, " + format_double(st.spacing[2]) + " apart");
+}
 
-  // Several slices: order by position along the normal.
-  if (!iop0)
+// The frames sorted along the normal; two at one position are an error.
+Result<std::vector<Placed>> place_along_normal(const std::vector<Frame>& frames, const V3& n) {
+  const DicomObject& first = *frames.front().obj;
+  if (!first.orientations[0])
     return brickfmt::corrupt("'" + first.path +
                              "': no Image Orientation (Patient): the slices of a series can only be ordered by their "
                              "positions along the slice normal");
-  struct Placed {
-    Frame f;
-    V3 pos;
-    double d;
-  };
   std::vector<Placed> placed;
   placed.reserve(frames.size());
   for (const Frame& f : frames) {
@@ -245,48 +240,46 @@ Result<SliceStack> order_slices(const std::vector<DicomObject>& objects, const D
     placed.push_back({f, *pos, dot(*pos, n)});
   }
   std::stable_sort(placed.begin(), placed.end(), [](const Placed& a, const Placed& b) { return a.d < b.d; });
-  std::vector<double> steps;
   for (std::size_t k = 1; k < placed.size(); ++k) {
-    const double step = placed[k].d - placed[k - 1].d;
-    if (step <= 1e-3)
+    if (placed[k].d - placed[k - 1].d <= 1e-3)
       return brickfmt::corrupt("inconsistent series: " + quoted_file(*placed[k - 1].f.obj, placed[k - 1].f.ref.frame) +
                                " and " + quoted_file(*placed[k].f.obj, placed[k].f.ref.frame) +
                                " lie at the same position along the slice normal (" + format_double(placed[k].d) +
                                " mm): the series holds duplicates or several volumes (echoes, phases, time points)");
-    steps.push_back(step);
   }
-  for (const Placed& p : placed) st.slices.push_back(p.f.ref);
-  const double spacing = median(steps);
-  st.spacing[2] = spacing;
-  st.spacing_source = "image positions (median step along the slice normal)";
-  st.origin = placed.front().pos;
+  return placed;
+}
 
-  // Uneven steps: name each gap and how many slices it may be missing.
+// Uneven steps: name each gap and how many slices it may be missing.
+void report_gaps(const std::vector<Placed>& placed, const std::vector<double>& steps, double spacing, SliceStack& st) {
   const double tol = std::max(0.01 * spacing, 1e-4);
   std::string listed;
   std::size_t uneven = 0;
   for (std::size_t k = 0; k < steps.size(); ++k) {
     if (std::fabs(steps[k] - spacing) <= tol) continue;
     ++uneven;
-    if (uneven > 8) continue;
     const double ratio = steps[k] / spacing;
     const double whole = std::round(ratio);
+    const bool missing = whole >= 2 && std::fabs(ratio - whole) <= 0.1;
+    if (missing) st.missing_slices += static_cast<std::uint64_t>(whole) - 1;
+    if (uneven > 8) continue;
     std::string what = format_double(steps[k]) + " mm between slice " + std::to_string(k + 1) + " (" +
                        quoted_file(*placed[k].f.obj, placed[k].f.ref.frame) + ") and slice " + std::to_string(k + 2) +
                        " (" + quoted_file(*placed[k + 1].f.obj, placed[k + 1].f.ref.frame) + ")";
-    if (whole >= 2 && std::fabs(ratio - whole) <= 0.1)
-      what += ", about " + format_double(whole - 1) + (whole == 2 ? " slice" : " slices") + " missing";
+    if (missing) what += ", about " + format_double(whole - 1) + (whole == 2 ? " slice" : " slices") + " missing";
     listed += (listed.empty() ? "" : "; ") + what;
   }
-  if (uneven > 0) {
-    if (uneven > 8) listed += "; and " + std::to_string(uneven - 8) + " more";
-    st.gaps = listed;
-    st.warnings.push_back("slice positions are not evenly spaced: most steps are " + format_double(spacing) +
-                          " mm, but " + listed + ". The volume is stored with " + format_double(spacing) +
-                          " mm throughout, so positions beyond a gap are off");
-  }
+  if (uneven == 0) return;
+  if (uneven > 8) listed += "; and " + std::to_string(uneven - 8) + " more";
+  st.gaps = listed;
+  st.warnings.push_back("slice positions are not evenly spaced: most steps are " + format_double(spacing) +
+                        " mm, but " + listed + ". The volume is stored with " + format_double(spacing) +
+                        " mm throughout, so positions beyond a gap are off");
+}
 
-  // A stack sheared in-plane (gantry tilt): keep the grid; z follows the stack.
+// A stack sheared in-plane (gantry tilt): keep the grid; z follows the stack.
+void follow_tilt(const std::vector<Placed>& placed, double spacing, SliceStack& st) {
+  const V3 n = st.axes[2];
   const V3 span = sub(placed.back().pos, placed.front().pos);
   const double along = dot(span, n);
   const V3 drift = sub(span, scale(n, along));
@@ -300,6 +293,50 @@ Result<SliceStack> order_slices(const std::vector<DicomObject>& objects, const D
                           " degrees?): the voxel grid is kept, not resampled; its z axis follows the stack (see "
                           "\"direction\") rather than the slice normal");
   }
+}
+
+// Several slices: ordered by position along the normal, spacing the median step.
+Status stack_by_position(const std::vector<Frame>& frames, SliceStack& st) {
+  BRICKFMT_ASSIGN_OR_RETURN(std::vector<Placed> placed, place_along_normal(frames, st.axes[2]));
+  std::vector<double> steps;
+  for (std::size_t k = 1; k < placed.size(); ++k) steps.push_back(placed[k].d - placed[k - 1].d);
+  for (const Placed& p : placed) st.slices.push_back(p.f.ref);
+  const double spacing = median(steps);
+  st.spacing[2] = spacing;
+  st.spacing_source = "image positions (median step along the slice normal)";
+  st.origin = placed.front().pos;
+  report_gaps(placed, steps, spacing, st);
+  follow_tilt(placed, spacing, st);
+  return Status::ok();
+}
+
+}  // namespace
+
+Result<SliceStack> order_slices(const std::vector<DicomObject>& objects, const DicomSeries& s) {
+  SliceStack st;
+  std::vector<Frame> frames;
+  for (std::size_t i : s.objects) {
+    for (std::uint64_t f = 0; f < objects[i].frames; ++f) frames.push_back({{i, f}, &objects[i]});
+  }
+  const DicomObject& first = *frames.front().obj;
+  if (first.pixel_spacing) {
+    st.spacing[0] = (*first.pixel_spacing)[1];  // column spacing: between pixels of a row (x)
+    st.spacing[1] = (*first.pixel_spacing)[0];  // row spacing: between rows (y)
+  } else {
+    st.warnings.push_back("'" + first.path + "': no Pixel Spacing; in-plane spacing 1 assumed");
+  }
+  BRICKFMT_RETURN_IF_ERROR(series_orientation(frames, st));
+  if (frames.size() == 1) {
+    stack_single_slice(frames[0], st);
+    return st;
+  }
+  const bool no_positions = std::none_of(frames.begin(), frames.end(),
+                                         [](const Frame& f) { return f.obj->positions[f.ref.frame].has_value(); });
+  if (s.objects.size() == 1 && (!first.orientations[0] || no_positions)) {
+    stack_in_file_order(frames, st);
+    return st;
+  }
+  BRICKFMT_RETURN_IF_ERROR(stack_by_position(frames, st));
   return st;
 }
 

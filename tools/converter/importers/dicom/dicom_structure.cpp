@@ -49,7 +49,7 @@ std::string hex_tag(std::uint16_t g, std::uint16_t e) {
 // Small reads through a 64 KiB window of the file.
 class Cursor {
  public:
-  explicit Cursor(const FileHandle& f) : f_(f) {}
+  explicit Cursor(const ByteSource& f) : f_(f) {}
   std::uint64_t size() const { return f_.size(); }
   Status get(std::uint64_t off, std::size_t n, std::byte* out) {
     if (off + n > f_.size()) return brickfmt::corrupt("ends at byte " + std::to_string(f_.size()));
@@ -63,7 +63,7 @@ class Cursor {
   }
 
  private:
-  const FileHandle& f_;
+  const ByteSource& f_;
   std::vector<std::byte> buf_;
   std::uint64_t start_ = 0;
 };
@@ -75,7 +75,7 @@ struct Encoding {
 
 class Walker {
  public:
-  Walker(const FileHandle& f, const std::string& path) : cur_(f), where_("'" + path + "': ") {}
+  Walker(const ByteSource& f, DicomIdentity* seen) : cur_(f), where_("'" + f.name() + "': "), seen_(seen) {}
 
   Result<DicomLayout> run() {
     DicomLayout out;
@@ -140,6 +140,7 @@ class Walker {
         BRICKFMT_RETURN_IF_ERROR(cur_.get(pos + header, s.size(), reinterpret_cast<std::byte*>(s.data())));
         while (!s.empty() && (s.back() == '\0' || s.back() == ' ')) s.pop_back();
         (e == 0x0010 ? out.transfer_syntax : out.media_storage_sop_class) = s;
+        if (e == 0x0002 && seen_) seen_->media_storage_sop_class = s;
       }
       pos += header + length;
       if (pos >= cur_.size()) break;
@@ -157,6 +158,13 @@ class Walker {
     if (depth > kMaxDepth) return fail(pos, "sequences nested more than " + std::to_string(kMaxDepth) + " deep");
     while (pos < end) {
       if (++elements_ > kMaxElements) return fail(pos, "more than " + std::to_string(kMaxElements) + " elements");
+      if (top) {
+        BRICKFMT_ASSIGN_OR_RETURN(const bool padding, zeros_to_end(pos, end));
+        if (padding) {
+          top->trailing_zero_bytes = end - pos;
+          return end;
+        }
+      }
       std::byte h[12];
       if (pos + 8 > end) return fail(pos, "the data ends inside an element header");
       BRICKFMT_RETURN_IF_ERROR(cur_.get(pos, 8, h));
@@ -228,6 +236,7 @@ class Walker {
       if (value + length > end)
         return fail(pos, "element " + hex_tag(g, e) + " of " + std::to_string(length) + " bytes runs past the end of " +
                              (end == cur_.size() ? std::string("the file") : "its item"));
+      if (top && g == 0x0020 && e == 0x000e) BRICKFMT_RETURN_IF_ERROR(note_series_uid(value, length));
       pos = value + length;
     }
     if (undefined_item) return fail(pos, "an item of undefined length has no Item Delimitation");
@@ -294,6 +303,31 @@ class Walker {
     }
   }
 
+  // Whether every byte from `pos` to `end` is zero: padding after the last element.
+  Result<bool> zeros_to_end(std::uint64_t pos, std::uint64_t end) {
+    std::byte chunk[4096];
+    while (pos < end) {
+      const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(sizeof chunk, end - pos));
+      BRICKFMT_RETURN_IF_ERROR(cur_.get(pos, n, chunk));
+      for (std::size_t i = 0; i < n; ++i) {
+        if (chunk[i] != std::byte{0}) return false;
+      }
+      pos += n;
+    }
+    return true;
+  }
+
+  // Series Instance UID, kept so that a file damaged further on can still be
+  // told to belong to a series.
+  Status note_series_uid(std::uint64_t value, std::uint64_t length) {
+    if (!seen_ || length > 64) return Status::ok();
+    std::string s(static_cast<std::size_t>(length), '\0');
+    BRICKFMT_RETURN_IF_ERROR(cur_.get(value, s.size(), reinterpret_cast<std::byte*>(s.data())));
+    while (!s.empty() && (s.back() == '\0' || s.back() == ' ')) s.pop_back();
+    seen_->series_uid = s;
+    return Status::ok();
+  }
+
   static bool is_sequence_tag(std::uint16_t g, std::uint16_t e) {
     // Implicit VR: the dictionary says which public elements are sequences.
     const gdcm::DictEntry& de = gdcm::Global::GetInstance().GetDicts().GetPublicDict().GetDictEntry(gdcm::Tag(g, e));
@@ -308,13 +342,14 @@ class Walker {
 
   Cursor cur_;
   std::string where_;
+  DicomIdentity* seen_;
   std::uint64_t elements_ = 0;
 };
 
 }  // namespace
 
-Result<DicomLayout> check_dicom_structure(const FileHandle& file, const std::string& path) {
-  return Walker(file, path).run();
+Result<DicomLayout> check_dicom_structure(const ByteSource& file, DicomIdentity* seen) {
+  return Walker(file, seen).run();
 }
 
 }  // namespace brickconv::detail
