@@ -18,14 +18,13 @@ std::uint64_t plan_block_slices(const brickfmt::VolumeDesc& desc, std::uint64_t 
 
 BlockedInput::BlockedInput(std::string_view format, brickfmt::VolumeDesc desc, std::uint64_t block_slices,
                            std::vector<std::string> warnings, std::string label)
-    : format_(format),
-      desc_(std::move(desc)),
-      blocks_(desc_.dims[0] * desc_.dims[1] * desc_.voxel_bytes(), desc_.dims[2], block_slices),
-      warnings_(std::move(warnings)),
+    : DescribedInput(format, std::move(desc), std::move(warnings)),
+      blocks_(this->desc().dims[0] * this->desc().dims[1] * this->desc().voxel_bytes(), this->desc().dims[2],
+              block_slices),
       label_(std::move(label)) {}
 
 brickfmt::Status BlockedInput::read_slab(std::uint64_t z0, std::uint64_t nz, std::span<std::byte> out) {
-  BRICKFMT_RETURN_IF_ERROR(check_slab_request(desc_, z0, nz, out.size()));
+  BRICKFMT_RETURN_IF_ERROR(check_slab_request(desc(), z0, nz, out.size()));
   try {
     return blocks_.read(z0, nz, out, [this](std::uint64_t bz, std::uint64_t bn, std::span<std::byte> dst) {
       return read_block(bz, bn, dst);

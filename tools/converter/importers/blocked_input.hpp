@@ -14,8 +14,8 @@
 #include <string_view>
 #include <vector>
 
+#include "described_input.hpp"
 #include "slab_blocks.hpp"
-#include "volume_input.hpp"
 
 namespace brickconv::detail {
 
@@ -24,15 +24,12 @@ namespace brickconv::detail {
 std::uint64_t plan_block_slices(const brickfmt::VolumeDesc& desc, std::uint64_t chunk_z, const std::string& where,
                                 std::vector<std::string>& warnings);
 
-class BlockedInput : public VolumeInput {
+class BlockedInput : public DescribedInput {
  public:
   // `format` must outlive the input (a literal); `label` names the input in
   // messages ("HDF5 'cells.h5'").
   BlockedInput(std::string_view format, brickfmt::VolumeDesc desc, std::uint64_t block_slices,
                std::vector<std::string> warnings, std::string label);
-  std::string_view format_name() const final { return format_; }
-  const brickfmt::VolumeDesc& describe() const final { return desc_; }
-  std::vector<std::string> warnings() const final { return warnings_; }
   brickfmt::Status read_slab(std::uint64_t z0, std::uint64_t nz, std::span<std::byte> out) final;
 
  protected:
@@ -40,13 +37,9 @@ class BlockedInput : public VolumeInput {
   virtual brickfmt::Status read_block(std::uint64_t bz, std::uint64_t bn, std::span<std::byte> dst) = 0;
   // "<label>: reading slices A..B: <why>", kCorrupt.
   brickfmt::Status block_error(std::uint64_t bz, std::uint64_t bn, const std::string& why) const;
-  const brickfmt::VolumeDesc& desc() const { return desc_; }
 
  private:
-  std::string_view format_;
-  brickfmt::VolumeDesc desc_;
   SlabBlocks blocks_;
-  std::vector<std::string> warnings_;
   std::string label_;
 };
 

@@ -12,23 +12,19 @@
 #include <vector>
 
 #include "data_source.hpp"
-#include "volume_input.hpp"
+#include "described_input.hpp"
 
 namespace brickconv::detail {
 
-class ChunkedInput final : public VolumeInput {
+class ChunkedInput final : public DescribedInput {
  public:
   // `format` must outlive the input (a literal). planes.size() is 1
   // (interleaved) or desc.components / (components per plane voxel).
   ChunkedInput(std::string_view format, brickfmt::VolumeDesc desc, std::vector<ChunkedData> planes, bool swap)
-      : format_(format), desc_(std::move(desc)), planes_(std::move(planes)), swap_(swap) {}
-  std::string_view format_name() const override { return format_; }
-  const brickfmt::VolumeDesc& describe() const override { return desc_; }
+      : DescribedInput(format, std::move(desc)), planes_(std::move(planes)), swap_(swap) {}
   brickfmt::Status read_slab(std::uint64_t z0, std::uint64_t nz, std::span<std::byte> out) override;
 
  private:
-  std::string_view format_;
-  brickfmt::VolumeDesc desc_;
   std::vector<ChunkedData> planes_;
   bool swap_;
   std::vector<std::byte> scratch_;

@@ -19,6 +19,7 @@
 #include <cstring>
 
 #include "data_source.hpp"
+#include "described_input.hpp"
 #include "imagestack_files.hpp"
 #include "importer_common.hpp"
 #include "importers.hpp"
@@ -84,22 +85,18 @@ struct Slice {
   int subimage;
 };
 
-class ImageStackInput final : public VolumeInput {
+class ImageStackInput final : public DescribedInput {
  public:
   ImageStackInput(FilesPtr input, brickfmt::VolumeDesc desc, std::vector<std::string> files, std::vector<Slice> slices,
                   std::vector<std::string> warnings)
-      : input_(std::move(input)),
-        desc_(std::move(desc)),
+      : DescribedInput("imagestack", std::move(desc), std::move(warnings)),
+        input_(std::move(input)),
         files_(std::move(files)),
-        slices_(std::move(slices)),
-        warnings_(std::move(warnings)) {}
-  std::string_view format_name() const override { return "imagestack"; }
-  const brickfmt::VolumeDesc& describe() const override { return desc_; }
-  std::vector<std::string> warnings() const override { return warnings_; }
+        slices_(std::move(slices)) {}
 
   Status read_slab(std::uint64_t z0, std::uint64_t nz, std::span<std::byte> out) override {
-    BRICKFMT_RETURN_IF_ERROR(check_slab_request(desc_, z0, nz, out.size()));
-    const std::uint64_t slice_bytes = desc_.dims[0] * desc_.dims[1] * desc_.voxel_bytes();
+    BRICKFMT_RETURN_IF_ERROR(check_slab_request(desc(), z0, nz, out.size()));
+    const std::uint64_t slice_bytes = desc().dims[0] * desc().dims[1] * desc().voxel_bytes();
     try {
       for (std::uint64_t z = z0; z < z0 + nz; ++z) {
         BRICKFMT_RETURN_IF_ERROR(read_slice(z, out.subspan((z - z0) * slice_bytes, slice_bytes)));
@@ -126,21 +123,19 @@ class ImageStackInput final : public VolumeInput {
     if (!in->seek_subimage(s.subimage, 0))
       return brickfmt::corrupt("image '" + path + "': page " + std::to_string(s.subimage) + ": " + oiio_error(in));
     const OIIO::ImageSpec& spec = in->spec();
-    if (static_cast<std::uint64_t>(spec.width) != desc_.dims[0] ||
-        static_cast<std::uint64_t>(spec.height) != desc_.dims[1] || spec.depth != 1 ||
-        static_cast<std::uint32_t>(spec.nchannels) != desc_.components)
+    if (static_cast<std::uint64_t>(spec.width) != desc().dims[0] ||
+        static_cast<std::uint64_t>(spec.height) != desc().dims[1] || spec.depth != 1 ||
+        static_cast<std::uint32_t>(spec.nchannels) != desc().components)
       return brickfmt::corrupt("image '" + path + "' changed while it was being read (now " + shape_of(spec).text() +
                                ")");
-    if (!in->read_image(s.subimage, 0, 0, spec.nchannels, oiio_type(desc_.type), out.data()))
+    if (!in->read_image(s.subimage, 0, 0, spec.nchannels, oiio_type(desc().type), out.data()))
       return brickfmt::corrupt("image '" + path + "' (slice " + std::to_string(z) + "): " + oiio_error(in));
     return Status::ok();
   }
 
   FilesPtr input_;
-  brickfmt::VolumeDesc desc_;
   std::vector<std::string> files_;
   std::vector<Slice> slices_;
-  std::vector<std::string> warnings_;
   OpenImage image_;
   std::uint32_t open_file_ = 0;
 };

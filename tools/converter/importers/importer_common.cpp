@@ -58,32 +58,35 @@ std::vector<std::string_view> split_lines(std::string_view text) {
   return lines;
 }
 
-std::optional<std::int64_t> parse_int(std::string_view s) {
+namespace {
+// The whole token as one number of type T (a leading '+' allowed); out-of-range
+// values are rejected, never saturated.
+template <class T>
+std::optional<T> parse_whole(std::string_view s) {
   s = trim(s);
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  std::int64_t v = 0;
+  T v{};
   auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (s.empty() || ec != std::errc() || p != s.data() + s.size()) return std::nullopt;
   return v;
 }
+}  // namespace
 
-std::optional<std::uint64_t> parse_uint(std::string_view s) {
-  s = trim(s);
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  std::uint64_t v = 0;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || ec != std::errc() || p != s.data() + s.size()) return std::nullopt;
-  return v;
-}
+std::optional<std::int64_t> parse_int(std::string_view s) { return parse_whole<std::int64_t>(s); }
+std::optional<std::uint64_t> parse_uint(std::string_view s) { return parse_whole<std::uint64_t>(s); }
+std::optional<double> parse_double(std::string_view s) { return parse_whole<double>(s); }
 
-std::optional<double> parse_double(std::string_view s) {
-  s = trim(s);
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  double v = 0;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  // Out-of-range values are saturated by from_chars' caller convention: reject.
-  if (s.empty() || ec != std::errc() || p != s.data() + s.size()) return std::nullopt;
-  return v;
+bool append_uints(std::string_view s, std::vector<std::uint64_t>& out) {
+  const std::size_t before = out.size();
+  for (std::string_view tok : split_ws(s)) {
+    auto v = parse_uint(tok);
+    if (!v) {
+      out.resize(before);
+      return false;
+    }
+    out.push_back(*v);
+  }
+  return true;
 }
 
 std::optional<std::vector<double>> parse_doubles(std::string_view s) {
@@ -279,37 +282,28 @@ std::string format_direction(const std::array<std::array<double, 3>, 3>& rows) {
   return format_doubles(flat);
 }
 
+namespace {
+template <class U, U (*Swap)(U)>
+void swap_each(std::byte* p, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i, p += sizeof(U)) {
+    U v;
+    std::memcpy(&v, p, sizeof v);
+    v = Swap(v);
+    std::memcpy(p, &v, sizeof v);
+  }
+}
+std::uint16_t bswap16(std::uint16_t v) { return __builtin_bswap16(v); }
+std::uint32_t bswap32(std::uint32_t v) { return __builtin_bswap32(v); }
+std::uint64_t bswap64(std::uint64_t v) { return __builtin_bswap64(v); }
+}  // namespace
+
 void swap_bytes(std::span<std::byte> data, std::size_t elem_size) {
   std::byte* p = data.data();
   const std::size_t n = data.size() / elem_size;
-  switch (elem_size) {
-    case 2:
-      for (std::size_t i = 0; i < n; ++i, p += 2) {
-        std::uint16_t v;
-        std::memcpy(&v, p, 2);
-        v = __builtin_bswap16(v);
-        std::memcpy(p, &v, 2);
-      }
-      break;
-    case 4:
-      for (std::size_t i = 0; i < n; ++i, p += 4) {
-        std::uint32_t v;
-        std::memcpy(&v, p, 4);
-        v = __builtin_bswap32(v);
-        std::memcpy(p, &v, 4);
-      }
-      break;
-    case 8:
-      for (std::size_t i = 0; i < n; ++i, p += 8) {
-        std::uint64_t v;
-        std::memcpy(&v, p, 8);
-        v = __builtin_bswap64(v);
-        std::memcpy(p, &v, 8);
-      }
-      break;
-    default:
-      for (std::size_t i = 0; i < n; ++i, p += elem_size) std::reverse(p, p + elem_size);
-  }
+  if (elem_size == 2) return swap_each<std::uint16_t, bswap16>(p, n);
+  if (elem_size == 4) return swap_each<std::uint32_t, bswap32>(p, n);
+  if (elem_size == 8) return swap_each<std::uint64_t, bswap64>(p, n);
+  for (std::size_t i = 0; i < n; ++i, p += elem_size) std::reverse(p, p + elem_size);
 }
 
 }  // namespace brickconv::detail

@@ -47,6 +47,9 @@ std::vector<std::string_view> split_lines(std::string_view text);
 std::optional<std::int64_t> parse_int(std::string_view s);
 std::optional<std::uint64_t> parse_uint(std::string_view s);
 std::optional<double> parse_double(std::string_view s);  // also nan, inf
+// Appends whitespace-separated unsigned integers; false (nothing appended)
+// when a token is not one.
+bool append_uints(std::string_view s, std::vector<std::uint64_t>& out);
 // A list of numbers separated by whitespace and/or commas.
 std::optional<std::vector<double>> parse_doubles(std::string_view s);
 // Shortest text that reads back as the same double.

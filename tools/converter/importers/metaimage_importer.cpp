@@ -109,11 +109,7 @@ Status parse_header(const std::string& path, std::string_view text, MetaHeader& 
       if (!v || *v < 1 || *v > 4) return bad("must be 1..4");
       h.ndims = static_cast<int>(*v);
     } else if (k == "dimsize") {
-      for (std::string_view tok : split_ws(value)) {
-        auto v = parse_uint(tok);
-        if (!v) return bad("expected positive integers");
-        h.dim_size.push_back(*v);
-      }
+      if (!append_uints(value, h.dim_size)) return bad("expected positive integers");
     } else if (k == "elementtype") {
       h.type = parse_met_type(value);
       if (!h.type) return brickfmt::unsupported(where + "ElementType " + std::string(value) + " is not supported");

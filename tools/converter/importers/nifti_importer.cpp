@@ -54,6 +54,37 @@ struct NiftiFields {
   bool single_file = true;
 };
 
+// Where the fields lie in each version's header (their types differ: NIfTI-2
+// widens dims to int64, reals to double, codes to int32).
+struct FieldOffsets {
+  std::size_t datatype, dim, pixdim, vox_offset, scl_slope, scl_inter, cal_max, cal_min, descrip, qform_code,
+      sform_code, quatern, srow, xyzt_units, intent_code, intent_name;
+};
+constexpr FieldOffsets kNifti1{70, 40, 76, 108, 112, 116, 124, 128, 148, 252, 254, 256, 280, 123, 68, 328};
+constexpr FieldOffsets kNifti2{12, 16, 104, 168, 176, 184, 192, 200, 240, 344, 348, 352, 400, 500, 504, 508};
+
+template <class Dim, class Real, class Code, class VoxOffset, class Units>
+void read_fields(const HeaderView& h, const FieldOffsets& o, NiftiFields& f) {
+  f.datatype = h.get<std::int16_t>(o.datatype);
+  for (std::size_t i = 0; i < 8; ++i) f.dim[i] = h.get<Dim>(o.dim + sizeof(Dim) * i);
+  for (std::size_t i = 0; i < 8; ++i) f.pixdim[i] = h.get<Real>(o.pixdim + sizeof(Real) * i);
+  f.vox_offset = static_cast<double>(h.get<VoxOffset>(o.vox_offset));
+  f.scl_slope = h.get<Real>(o.scl_slope);
+  f.scl_inter = h.get<Real>(o.scl_inter);
+  f.cal_max = h.get<Real>(o.cal_max);
+  f.cal_min = h.get<Real>(o.cal_min);
+  f.descrip = h.text(o.descrip, 80);
+  f.qform_code = h.get<Code>(o.qform_code);
+  f.sform_code = h.get<Code>(o.sform_code);
+  for (std::size_t i = 0; i < 6; ++i) f.quatern[i] = h.get<Real>(o.quatern + sizeof(Real) * i);
+  for (std::size_t r = 0; r < 3; ++r) {
+    for (std::size_t c = 0; c < 4; ++c) f.srow[r][c] = h.get<Real>(o.srow + sizeof(Real) * (4 * r + c));
+  }
+  f.xyzt_units = static_cast<int>(h.get<Units>(o.xyzt_units));
+  f.intent_code = h.get<Code>(o.intent_code);
+  f.intent_name = h.text(o.intent_name, 16);
+}
+
 Status parse_fields(const std::string& path, const std::vector<std::byte>& b, bool swap, int version, NiftiFields& f) {
   const HeaderView h{b, swap};
   f.version = version;
@@ -62,47 +93,13 @@ Status parse_fields(const std::string& path, const std::vector<std::byte>& b, bo
     if (magic != "n+1" && magic != "ni1")
       return brickfmt::unsupported("'" + path + "': no NIfTI-1 magic (an Analyze 7.5 header?)");
     f.single_file = magic == "n+1";
-    for (int i = 0; i < 8; ++i) f.dim[i] = h.get<std::int16_t>(40 + 2 * i);
-    f.datatype = h.get<std::int16_t>(70);
-    for (int i = 0; i < 8; ++i) f.pixdim[i] = h.get<float>(76 + 4 * i);
-    f.vox_offset = h.get<float>(108);
-    f.scl_slope = h.get<float>(112);
-    f.scl_inter = h.get<float>(116);
-    f.xyzt_units = static_cast<unsigned char>(b[123]);
-    f.cal_max = h.get<float>(124);
-    f.cal_min = h.get<float>(128);
-    f.descrip = h.text(148, 80);
-    f.qform_code = h.get<std::int16_t>(252);
-    f.sform_code = h.get<std::int16_t>(254);
-    for (int i = 0; i < 6; ++i) f.quatern[i] = h.get<float>(256 + 4 * i);
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 4; ++c) f.srow[r][c] = h.get<float>(280 + 16 * r + 4 * c);
-    }
-    f.intent_code = h.get<std::int16_t>(68);
-    f.intent_name = h.text(328, 16);
+    read_fields<std::int16_t, float, std::int16_t, float, std::uint8_t>(h, kNifti1, f);
   } else {
     const std::string magic(reinterpret_cast<const char*>(&b[4]), 8);
     if (magic != std::string("n+2\0\r\n\032\n", 8) && magic != std::string("ni2\0\r\n\032\n", 8))
       return brickfmt::corrupt("'" + path + "': bad NIfTI-2 magic");
     f.single_file = magic[1] == '+';
-    f.datatype = h.get<std::int16_t>(12);
-    for (int i = 0; i < 8; ++i) f.dim[i] = h.get<std::int64_t>(16 + 8 * i);
-    for (int i = 0; i < 8; ++i) f.pixdim[i] = h.get<double>(104 + 8 * i);
-    f.vox_offset = static_cast<double>(h.get<std::int64_t>(168));
-    f.scl_slope = h.get<double>(176);
-    f.scl_inter = h.get<double>(184);
-    f.cal_max = h.get<double>(192);
-    f.cal_min = h.get<double>(200);
-    f.descrip = h.text(240, 80);
-    f.qform_code = h.get<std::int32_t>(344);
-    f.sform_code = h.get<std::int32_t>(348);
-    for (int i = 0; i < 6; ++i) f.quatern[i] = h.get<double>(352 + 8 * i);
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 4; ++c) f.srow[r][c] = h.get<double>(400 + 32 * r + 8 * c);
-    }
-    f.xyzt_units = h.get<std::int32_t>(500);
-    f.intent_code = h.get<std::int32_t>(504);
-    f.intent_name = h.text(508, 16);
+    read_fields<std::int64_t, double, std::int32_t, std::int64_t, std::int32_t>(h, kNifti2, f);
   }
   return Status::ok();
 }

@@ -146,11 +146,7 @@ Status parse_header(const std::string& path, const std::string& text, NrrdHeader
         return bad("unknown type");
       }
     } else if (field == "sizes") {
-      for (std::string_view tok : split_ws(value)) {
-        auto v = parse_uint(tok);
-        if (!v) return bad("expected positive integers");
-        h.sizes.push_back(*v);
-      }
+      if (!append_uints(value, h.sizes)) return bad("expected positive integers");
     } else if (field == "encoding") {
       h.encoding = to_lower(value);
     } else if (field == "endian") {

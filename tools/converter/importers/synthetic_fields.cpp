@@ -1,5 +1,7 @@
 #include "synthetic_fields.hpp"
 
+#include "brickfmt/voxel_dispatch.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -216,28 +218,7 @@ double mandelbulb_value(double cx, double cy, double cz) {
 
 void fill_synthetic_row(SyntheticKind kind, VoxelType type, const brickfmt::Vec3u& dims, std::uint64_t y,
                         std::uint64_t z, std::span<std::byte> row) {
-  switch (type) {
-    case VoxelType::kU8:
-      return fill_row_bytes<std::uint8_t>(kind, dims, y, z, row);
-    case VoxelType::kI8:
-      return fill_row_bytes<std::int8_t>(kind, dims, y, z, row);
-    case VoxelType::kU16:
-      return fill_row_bytes<std::uint16_t>(kind, dims, y, z, row);
-    case VoxelType::kI16:
-      return fill_row_bytes<std::int16_t>(kind, dims, y, z, row);
-    case VoxelType::kU32:
-      return fill_row_bytes<std::uint32_t>(kind, dims, y, z, row);
-    case VoxelType::kI32:
-      return fill_row_bytes<std::int32_t>(kind, dims, y, z, row);
-    case VoxelType::kU64:
-      return fill_row_bytes<std::uint64_t>(kind, dims, y, z, row);
-    case VoxelType::kI64:
-      return fill_row_bytes<std::int64_t>(kind, dims, y, z, row);
-    case VoxelType::kF32:
-      return fill_row_bytes<float>(kind, dims, y, z, row);
-    case VoxelType::kF64:
-      return fill_row_bytes<double>(kind, dims, y, z, row);
-  }
+  brickfmt::visit_voxel_type(type, [&](auto tag) { fill_row_bytes<decltype(tag)>(kind, dims, y, z, row); });
 }
 
 }  // namespace brickconv::detail

@@ -8,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "described_input.hpp"
 #include "importer_common.hpp"
 #include "importers.hpp"
 #include "synthetic_fields.hpp"
@@ -20,27 +21,25 @@ using namespace detail;
 
 constexpr std::string_view kPrefix = "synth:";
 
-class SyntheticInput final : public VolumeInput {
+class SyntheticInput final : public DescribedInput {
  public:
   SyntheticInput(brickfmt::VolumeDesc desc, SyntheticKind kind, std::uint32_t threads)
-      : desc_(std::move(desc)), kind_(kind), threads_(threads) {}
-  std::string_view format_name() const override { return "synthetic"; }
-  const brickfmt::VolumeDesc& describe() const override { return desc_; }
+      : DescribedInput("synthetic", std::move(desc)), kind_(kind), threads_(threads) {}
 
   Status read_slab(std::uint64_t z0, std::uint64_t nz, std::span<std::byte> out) override {
-    BRICKFMT_RETURN_IF_ERROR(check_slab_request(desc_, z0, nz, out.size()));
-    const std::uint64_t rows = desc_.dims[1] * nz;
-    const std::size_t row_bytes = static_cast<std::size_t>(desc_.dims[0] * desc_.voxel_bytes());
+    BRICKFMT_RETURN_IF_ERROR(check_slab_request(desc(), z0, nz, out.size()));
+    const std::uint64_t rows = desc().dims[1] * nz;
+    const std::size_t row_bytes = static_cast<std::size_t>(desc().dims[0] * desc().voxel_bytes());
     // Rows are independent, so threads take them from a shared counter; small
     // slabs (and the cheap generators' small volumes) stay on the caller's thread.
     const bool cheap = kind_ == SyntheticKind::kRamp || kind_ == SyntheticKind::kNoise;
-    const std::uint64_t work = rows * desc_.dims[0] * (cheap ? 1 : 16);
+    const std::uint64_t work = rows * desc().dims[0] * (cheap ? 1 : 16);
     unsigned n = threads_ ? threads_ : std::max(1u, std::thread::hardware_concurrency());
     n = static_cast<unsigned>(std::min<std::uint64_t>({n, rows, work / (1 << 16) + 1}));
     std::atomic<std::uint64_t> next{0};
     auto worker = [&] {
       for (std::uint64_t r; (r = next.fetch_add(1, std::memory_order_relaxed)) < rows;) {
-        fill_synthetic_row(kind_, desc_.type, desc_.dims, r % desc_.dims[1], z0 + r / desc_.dims[1],
+        fill_synthetic_row(kind_, desc().type, desc().dims, r % desc().dims[1], z0 + r / desc().dims[1],
                            out.subspan(static_cast<std::size_t>(r) * row_bytes, row_bytes));
       }
     };
@@ -51,7 +50,6 @@ class SyntheticInput final : public VolumeInput {
   }
 
  private:
-  brickfmt::VolumeDesc desc_;
   SyntheticKind kind_;
   std::uint32_t threads_;
 };

@@ -15,6 +15,7 @@
 #include <type_traits>
 
 #include "brickfmt/voxel_dispatch.hpp"
+#include "described_input.hpp"
 #include "importer_common.hpp"
 
 namespace brickconv::detail {
@@ -71,23 +72,19 @@ std::string frame_name(const DicomObject& o, std::uint64_t frame) {
   return "'" + o.path + "'" + (o.frames > 1 ? " frame " + std::to_string(frame + 1) : std::string());
 }
 
-class DicomInput final : public VolumeInput {
+class DicomInput final : public DescribedInput {
  public:
   DicomInput(FilesPtr files, brickfmt::VolumeDesc desc, std::vector<DicomObject> objects, std::vector<SliceRef> slices,
              VoxelType stored, RescalePlan plan, std::vector<std::string> warnings)
-      : files_(std::move(files)),
-        desc_(std::move(desc)),
+      : DescribedInput("dicom", std::move(desc), std::move(warnings)),
+        files_(std::move(files)),
         objects_(std::move(objects)),
         slices_(std::move(slices)),
         stored_(stored),
-        plan_(plan),
-        warnings_(std::move(warnings)) {}
-  std::string_view format_name() const override { return "dicom"; }
-  const brickfmt::VolumeDesc& describe() const override { return desc_; }
-  std::vector<std::string> warnings() const override { return warnings_; }
+        plan_(plan) {}
 
   Status read_slab(std::uint64_t z0, std::uint64_t nz, std::span<std::byte> out) override {
-    BRICKFMT_RETURN_IF_ERROR(check_slab_request(desc_, z0, nz, out.size()));
+    BRICKFMT_RETURN_IF_ERROR(check_slab_request(desc(), z0, nz, out.size()));
     const std::size_t slice_out = out.size() / std::max<std::uint64_t>(nz, 1);
     try {
       for (std::uint64_t k = 0; k < nz; ++k) {
@@ -251,12 +248,10 @@ class DicomInput final : public VolumeInput {
 
   static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
   FilesPtr files_;
-  brickfmt::VolumeDesc desc_;
   std::vector<DicomObject> objects_;
   std::vector<SliceRef> slices_;
   VoxelType stored_;
   RescalePlan plan_;
-  std::vector<std::string> warnings_;
   std::size_t open_object_ = kNone;  // file_ holds this object's file
   std::unique_ptr<ByteSource> file_;
   std::vector<std::byte> frame_, tmp_, fragment_;
