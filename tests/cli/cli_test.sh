@@ -269,6 +269,19 @@ if [ -d "$dicom" ]; then
   expect_output "dicom: names the choice" "no series '99'"
   no_output "dicom unknown series" "$work/dd.brick"
   check "dicom: --series by UID" 0 "$convert" "$dicom" --series 1.3.6.1.4.1.5962.1.1.0.0.0.1194734704.16302.0.6 -q -o "$work/dd.brick"
+  # A slice left out (a file of the middle removed): exit 4 unless --allow-missing-slices.
+  mkdir -p "$work/ct-gap"
+  for f in "$dicom"/98892001/CT5N/*; do
+    rm -f "$work/ct-gap"/* && cp "$dicom"/98892001/CT5N/* "$work/ct-gap/" && rm "$work/ct-gap/$(basename "$f")"
+    "$convert" "$work/ct-gap" -q -o "$work/gap.brick" >/dev/null 2>&1
+    [ $? -eq 4 ] && break
+  done
+  rm -f "$work/gap.brick"  # written while an end slice was the one removed
+  check "dicom: a missing slice" 4 "$convert" "$work/ct-gap" -o "$work/gap.brick"
+  expect_output "dicom: names the gap" "missing slice(s)"
+  no_output "dicom missing slice" "$work/gap.brick"
+  check "dicom: --allow-missing-slices" 0 "$convert" "$work/ct-gap" --allow-missing-slices -o "$work/gap.brick"
+  expect_output "dicom: the gap warned" "about 1 slice missing"
 else
   echo "note: $dicom not installed (Debian package python3-pydicom); real-DICOM checks not run"
 fi
@@ -336,6 +349,15 @@ if [ -n "$bench" ]; then
   test -s "$work/plots2/lossy-size-vs-psnr.png" && passes=$((passes + 1)) || { echo "FAIL: bench lossy chart"; failures=$((failures + 1)); }
   test -z "$(ls -A "$work/bw")" && passes=$((passes + 1)) || { echo "FAIL: bench left files in --work: $(ls "$work/bw")"; failures=$((failures + 1)); }
 fi
+
+# A format name that is not one, and an option the format does not take: usage errors, no fall-back to raw.
+check "unknown --format" 2 "$convert" synth:ramp:4x4x4 --format rwa -o "$work/fmt.brick"
+expect_output "unknown --format named" "unknown --format 'rwa'"
+no_output "unknown --format" "$work/fmt.brick"
+check "--allow-missing-slices on synthetic" 2 "$convert" synth:ramp:4x4x4 --allow-missing-slices -o "$work/fmt.brick"
+expect_output "option refused" "--allow-missing-slices applies to dicom input"
+check "convert --help lists --allow-missing-slices" 0 "$convert" --help
+expect_output "--help: --allow-missing-slices" "--allow-missing-slices"
 
 # Interrupted conversion: exit 130, nothing under the target name, no temporaries.
 "$convert" synth:mandelbulb:384x384x384:u16 -o "$work/int.brick" -q --threads 1 2>"$work/int.err" &

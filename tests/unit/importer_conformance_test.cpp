@@ -379,6 +379,15 @@ std::vector<std::string> labels(bool with_files_only) {
   return out;
 }
 
+// The fixtures held in one file (or none): what open_volume_in_memory takes.
+std::vector<std::string> single_file_labels() {
+  std::vector<std::string> out;
+  for (const Fixture& f : fixtures()) {
+    if (f.files.size() <= 1 && f.input == (f.files.empty() ? f.input : f.files.front())) out.push_back(f.label);
+  }
+  return out;
+}
+
 // --- the suite -----------------------------------------------------------------------
 
 TEST(ImporterConformanceSuite, EveryRegisteredImporterHasAFixture) {
@@ -513,6 +522,78 @@ TEST_P(ImporterConformance, ProbeAcceptsItsOwnFixturesAndRejectsTheOthers) {
 
 INSTANTIATE_TEST_SUITE_P(Importers, ImporterConformance, ::testing::ValuesIn(labels(false)),
                          [](const auto& p) { return p.param; });
+
+// The fuzz targets' entry point: one blob in memory, a format name, every slab read.
+class ImporterFromOneBlob : public ImporterConformance {};
+
+TEST_P(ImporterFromOneBlob, OpensThroughTheInMemoryEntryPoint) {
+  const std::vector<std::byte> blob =
+      f().files.empty() ? text_bytes(f().input) : read_file_bytes(disk(f().files.front()));
+  auto in = brickconv::open_volume_in_memory(f().importer, blob, f().options);
+  ASSERT_TRUE(in.is_ok()) << in.status().message();
+  EXPECT_EQ((*in)->describe().dims, f().dims);
+  ASSERT_TRUE(brickconv::read_every_slab(**in, 2 * slice_bytes(f()), f().reference.size()).is_ok());
+  auto all = read_volume(**in, 3);
+  ASSERT_TRUE(all.is_ok()) << all.status().message();
+  EXPECT_TRUE(*all == f().reference);
+  // The limits hold before anything is read: a slab, and the volume.
+  const brickfmt::Status slab = brickconv::read_every_slab(**in, slice_bytes(f()) - 1);
+  EXPECT_EQ(slab.code(), ErrorCode::kOutOfMemory) << slab.message();
+  const brickfmt::Status volume = brickconv::read_every_slab(**in, UINT64_MAX, f().reference.size() - 1);
+  EXPECT_EQ(volume.code(), ErrorCode::kOutOfMemory) << volume.message();
+}
+
+INSTANTIATE_TEST_SUITE_P(Importers, ImporterFromOneBlob, ::testing::ValuesIn(single_file_labels()),
+                         [](const auto& p) { return p.param; });
+
+TEST(ImporterRegistry, AnUnknownFormatIsAnErrorNotRaw) {
+  const Fixture& raw = fixture("RawLittleEndian");
+  for (const char* name : {"rwa", "RAW", "dicom2", " "}) {
+    auto in = brickconv::open_volume(in_memory(raw), raw.input, name, raw.options);
+    ASSERT_FALSE(in.is_ok()) << name;
+    EXPECT_EQ(in.status().code(), ErrorCode::kInvalidArgument);
+    EXPECT_NE(in.status().message().find("unknown --format '" + std::string(name) + "'"), std::string::npos)
+        << in.status().message();
+    EXPECT_NE(in.status().message().find("synthetic, nrrd, metaimage"), std::string::npos) << in.status().message();
+  }
+  EXPECT_EQ(brickconv::find_importer("rwa"), nullptr);
+  EXPECT_EQ(brickconv::open_volume_in_memory("rwa", {}, {}).status().code(), ErrorCode::kInvalidArgument);
+}
+
+TEST(ImporterRegistry, OptionsAnImporterDoesNotTakeAreRefused) {
+  const Fixture& nrrd = fixture("NrrdAttachedBigEndian");
+  struct Case {
+    const char* flag;
+    void (*set)(brickconv::ImportOptions&);
+    const char* takers;
+  };
+  const Case cases[] = {
+      {"--series", [](brickconv::ImportOptions& o) { o.series = "2"; }, "dicom"},
+      {"--allow-missing-slices", [](brickconv::ImportOptions& o) { o.allow_missing_slices = true; }, "dicom"},
+      {"--rescale", [](brickconv::ImportOptions& o) { o.rescale = true; }, "netcdf and dicom"},
+      {"--variable", [](brickconv::ImportOptions& o) { o.variable = "v"; }, "netcdf"},
+      {"--dataset", [](brickconv::ImportOptions& o) { o.dataset = "/v"; }, "hdf5"},
+      {"--time", [](brickconv::ImportOptions& o) { o.time_index = 0; }, "netcdf"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.flag);
+    brickconv::ImportOptions o;
+    c.set(o);
+    auto in = brickconv::open_volume(in_memory(nrrd), nrrd.input, "", o);
+    ASSERT_FALSE(in.is_ok());
+    EXPECT_EQ(in.status().code(), ErrorCode::kInvalidArgument);
+    EXPECT_NE(in.status().message().find(std::string(c.flag) + " applies to " + c.takers + " input"), std::string::npos)
+        << in.status().message();
+  }
+  // What the registry lists as taken is taken.
+  const auto* dicom = brickconv::find_importer("dicom");
+  ASSERT_NE(dicom, nullptr);
+  EXPECT_TRUE(dicom->takes.allow_missing_slices && dicom->takes.series && dicom->reads_file_sets);
+  brickconv::ImportOptions more;
+  more.more_inputs = {"other.nrrd"};
+  auto several = brickconv::open_volume(in_memory(nrrd), nrrd.input, "nrrd", more);
+  EXPECT_NE(several.status().message().find("but nrrd reads one"), std::string::npos) << several.status().message();
+}
 
 // Damage: the fixture's `damaged` file cut short, and garbled.
 class ImporterDamage : public ImporterConformance {};

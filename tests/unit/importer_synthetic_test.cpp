@@ -130,6 +130,23 @@ TEST(ImporterSynthetic, HugeVolumesNeedOnlySlabMemory) {
   ASSERT_TRUE(bulb.is_ok());
 }
 
+// Extents are the format's own limit (brickfmt::kMaxAxisExtent, 2^40), not
+// a stricter one of the importers (they used to stop at 2^31).
+TEST(ImporterSynthetic, AnAxisUpToTheFormatsLimitIsAVolume) {
+  auto line = brickconv::open_synthetic(brickconv::disk_files(), "synth:ramp:3000000000x1x1:u8", {});
+  ASSERT_TRUE(line.is_ok()) << line.status().message();
+  EXPECT_EQ((*line)->describe().dims, (brickfmt::Vec3u{3000000000, 1, 1}));
+  auto longest = brickconv::open_synthetic(brickconv::disk_files(), "synth:ramp:1x1x1099511627776:u8", {});
+  ASSERT_TRUE(longest.is_ok()) << longest.status().message();
+  std::vector<std::byte> last(1);
+  ASSERT_TRUE((*longest)->read_slab(1099511627775ull, 1, last).is_ok());
+  EXPECT_EQ(last[0], std::byte{0xff});  // the ramp's index 2^40 - 1, low byte
+  auto beyond = brickconv::open_synthetic(brickconv::disk_files(), "synth:ramp:1x1x1099511627777:u8", {});
+  ASSERT_FALSE(beyond.is_ok());
+  EXPECT_NE(beyond.status().message().find("every extent must be 1..1099511627776"), std::string::npos)
+      << beyond.status().message();
+}
+
 TEST(ImporterSynthetic, BadSpecsAreInvalidArguments) {
   for (const char* spec : {"synth:", "synth:torus:4x4x4", "synth:ramp:4x4", "synth:ramp:4x4x0", "synth:ramp:4xx4",
                            "synth:ramp:4x4x4:u12", "synth:ramp:4x4x4:u8:extra", "synth:ramp:2000000000000x1x1",
