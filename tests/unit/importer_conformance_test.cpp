@@ -289,23 +289,22 @@ void write_dicom_series(Fixture& f) {
 struct Maker {
   const char* label;
   const char* importer;
-  const char* input;  // "" = files.front()
-  void (*write)(Fixture&);
+  void (*write)(Fixture&);  // sets files (and input, when it is not the first file)
 };
 
 const Maker kMakers[] = {
-    {"RawLittleEndian", "raw", "", write_raw},
-    {"NrrdAttachedBigEndian", "nrrd", "", write_nrrd},
-    {"NrrdDetachedGzip", "nrrd", "", write_detached_gzip_nrrd},
-    {"MetaImageLocalTwoChannels", "metaimage", "", write_metaimage},
-    {"NiftiGzip", "nifti", "", write_nifti_gz},
-    {"SyntheticRamp", "synthetic", "", write_synthetic},
-    {"NetcdfClassic", "netcdf", "", write_netcdf_classic},
-    {"Netcdf4", "netcdf", "", write_netcdf4},
-    {"Hdf5ChunkedDeflated", "hdf5", "", write_hdf5},
-    {"ImageStackMultiPageTiff", "imagestack", "", write_multipage_tiff},
-    {"ImageStackPngDirectory", "imagestack", "", write_png_directory},
-    {"DicomSeries", "dicom", "", write_dicom_series},
+    {"RawLittleEndian", "raw", write_raw},
+    {"NrrdAttachedBigEndian", "nrrd", write_nrrd},
+    {"NrrdDetachedGzip", "nrrd", write_detached_gzip_nrrd},
+    {"MetaImageLocalTwoChannels", "metaimage", write_metaimage},
+    {"NiftiGzip", "nifti", write_nifti_gz},
+    {"SyntheticRamp", "synthetic", write_synthetic},
+    {"NetcdfClassic", "netcdf", write_netcdf_classic},
+    {"Netcdf4", "netcdf", write_netcdf4},
+    {"Hdf5ChunkedDeflated", "hdf5", write_hdf5},
+    {"ImageStackMultiPageTiff", "imagestack", write_multipage_tiff},
+    {"ImageStackPngDirectory", "imagestack", write_png_directory},
+    {"DicomSeries", "dicom", write_dicom_series},
 };
 
 const std::vector<Fixture>& fixtures() {

@@ -13,7 +13,9 @@
 // Header-only (templates): nothing here is exported from the shared library.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 
@@ -21,81 +23,29 @@
 
 namespace brickfmt {
 
-// The C++ type of one component of voxel type `t`:
-// kU8 uint8_t, kI8 int8_t, kU16 uint16_t, kI16 int16_t, kU32 uint32_t, kI32 int32_t,
-// kU64 uint64_t, kI64 int64_t, kF32 float, kF64 double.
+// The C++ types of one component of each voxel type, in the order of the
+// pinned VoxelType IDs (kU8 = 0 ... kF64 = 9).
+using VoxelScalars = std::tuple<std::uint8_t, std::int8_t, std::uint16_t, std::int16_t, std::uint32_t, std::int32_t,
+                                std::uint64_t, std::int64_t, float, double>;
+static_assert(std::tuple_size_v<VoxelScalars> == kVoxelTypeCount);
+
+// The C++ type of one component of voxel type `t` (std::uint16_t for kU16, float for kF32, ...).
 template <VoxelType t>
-struct VoxelScalar;
-template <>
-struct VoxelScalar<VoxelType::kU8> {
-  using type = std::uint8_t;
-};
-template <>
-struct VoxelScalar<VoxelType::kI8> {
-  using type = std::int8_t;
-};
-template <>
-struct VoxelScalar<VoxelType::kU16> {
-  using type = std::uint16_t;
-};
-template <>
-struct VoxelScalar<VoxelType::kI16> {
-  using type = std::int16_t;
-};
-template <>
-struct VoxelScalar<VoxelType::kU32> {
-  using type = std::uint32_t;
-};
-template <>
-struct VoxelScalar<VoxelType::kI32> {
-  using type = std::int32_t;
-};
-template <>
-struct VoxelScalar<VoxelType::kU64> {
-  using type = std::uint64_t;
-};
-template <>
-struct VoxelScalar<VoxelType::kI64> {
-  using type = std::int64_t;
-};
-template <>
-struct VoxelScalar<VoxelType::kF32> {
-  using type = float;
-};
-template <>
-struct VoxelScalar<VoxelType::kF64> {
-  using type = double;
-};
-template <VoxelType t>
-using voxel_scalar_t = typename VoxelScalar<t>::type;
+using voxel_scalar_t = std::tuple_element_t<static_cast<std::size_t>(t), VoxelScalars>;
 
 // The VoxelType whose component is `T` (one of the ten types above; anything
 // else does not compile).
 template <class T>
 constexpr VoxelType voxel_type_of() {
   using U = std::remove_cv_t<T>;
-  if constexpr (std::is_same_v<U, std::uint8_t>)
-    return VoxelType::kU8;
-  else if constexpr (std::is_same_v<U, std::int8_t>)
-    return VoxelType::kI8;
-  else if constexpr (std::is_same_v<U, std::uint16_t>)
-    return VoxelType::kU16;
-  else if constexpr (std::is_same_v<U, std::int16_t>)
-    return VoxelType::kI16;
-  else if constexpr (std::is_same_v<U, std::uint32_t>)
-    return VoxelType::kU32;
-  else if constexpr (std::is_same_v<U, std::int32_t>)
-    return VoxelType::kI32;
-  else if constexpr (std::is_same_v<U, std::uint64_t>)
-    return VoxelType::kU64;
-  else if constexpr (std::is_same_v<U, std::int64_t>)
-    return VoxelType::kI64;
-  else if constexpr (std::is_same_v<U, float>)
-    return VoxelType::kF32;
-  else {
-    static_assert(std::is_same_v<U, double>, "not the component type of a brickfmt::VoxelType");
-    return VoxelType::kF64;
+  return []<std::size_t... I>(std::index_sequence<I...>) {
+    static_assert((std::is_same_v<U, std::tuple_element_t<I, VoxelScalars>> || ...),
+                  "not the component type of a brickfmt::VoxelType");
+    std::size_t id = 0;
+    ((std::is_same_v<U, std::tuple_element_t<I, VoxelScalars>> ? (id = I, true) : false) || ...);
+    return static_cast<VoxelType>(id);
   }
+  (std::make_index_sequence<kVoxelTypeCount>{});
 }
 
 // Calls f(T{}) with T = voxel_scalar_t<t> and returns what f returns (every

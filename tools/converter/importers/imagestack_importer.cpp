@@ -114,7 +114,7 @@ class ImageStackInput final : public DescribedInput {
     const Slice& s = slices_[z];
     const std::string& path = files_[s.file];
     if (!image_.input || open_file_ != s.file) {
-      image_ = OpenImage{};
+      image_ = OpenImage{};  // one file open at a time
       BRICKFMT_ASSIGN_OR_RETURN(image_, open_image(*input_, path));
       open_file_ = s.file;
     }

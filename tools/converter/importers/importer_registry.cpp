@@ -23,23 +23,31 @@ constexpr std::size_t kProbeBytes = 4096;
 
 // Sized by its initialiser, so adding an importer is a one-line change.
 constexpr auto kImporters = std::to_array<ImporterInfo>({
-    {"synthetic", probe_synthetic, open_synthetic, false, false, {}, ""},
-    {"nrrd", probe_nrrd, open_nrrd, false, true, {}, ".nrrd"},
-    {"metaimage", probe_metaimage, open_metaimage, false, true, {}, ".mha"},
-    {"nifti", probe_nifti, open_nifti, false, true, {}, ".nii"},
+    {.name = "synthetic", .probe = probe_synthetic, .open = open_synthetic, .probed = false},
+    {.name = "nrrd", .probe = probe_nrrd, .open = open_nrrd, .extension = ".nrrd"},
+    {.name = "metaimage", .probe = probe_metaimage, .open = open_metaimage, .extension = ".mha"},
+    {.name = "nifti", .probe = probe_nifti, .open = open_nifti, .extension = ".nii"},
     // before hdf5: netCDF-4 files are HDF5 files
-    {"netcdf", probe_netcdf, open_netcdf, false, true, {.variable = true, .time = true, .rescale = true}, ".nc"},
-    {"hdf5", probe_hdf5, open_hdf5, false, true, {.dataset = true}, ".h5"},
+    {.name = "netcdf",
+     .probe = probe_netcdf,
+     .open = open_netcdf,
+     .takes = {.variable = true, .time = true, .rescale = true},
+     .extension = ".nc"},
+    {.name = "hdf5", .probe = probe_hdf5, .open = open_hdf5, .takes = {.dataset = true}, .extension = ".h5"},
     // before imagestack: both read directories
-    {"dicom",
-     probe_dicom,
-     open_dicom,
-     true,
-     true,
-     {.rescale = true, .series = true, .allow_missing_slices = true, .more_inputs = true},
-     ".dcm"},
-    {"imagestack", probe_imagestack, open_imagestack, true, true, {.more_inputs = true}, ".tif"},
-    {"raw", probe_raw, open_raw, false, false, {}, ".raw"},
+    {.name = "dicom",
+     .probe = probe_dicom,
+     .open = open_dicom,
+     .reads_file_sets = true,
+     .takes = {.rescale = true, .series = true, .allow_missing_slices = true, .more_inputs = true},
+     .extension = ".dcm"},
+    {.name = "imagestack",
+     .probe = probe_imagestack,
+     .open = open_imagestack,
+     .reads_file_sets = true,
+     .takes = {.more_inputs = true},
+     .extension = ".tif"},
+    {.name = "raw", .probe = probe_raw, .open = open_raw, .probed = false, .extension = ".raw"},
 });
 
 // One option of ImportOptions, and the importers that take it.

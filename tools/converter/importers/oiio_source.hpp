@@ -19,10 +19,21 @@
 
 namespace brickconv::detail {
 
-// An open image and what it reads from; the proxy outlives the input.
+// An open image and what it reads from; the proxy outlives the input (the
+// members are destroyed input first, and assigning closes the input first).
 struct OpenImage {
   std::unique_ptr<OIIO::Filesystem::IOProxy> proxy;  // null for a disk file
   std::unique_ptr<OIIO::ImageInput> input;
+
+  OpenImage() = default;
+  OpenImage(OpenImage&&) noexcept = default;
+  OpenImage& operator=(OpenImage&& other) noexcept {
+    if (this == &other) return *this;
+    input.reset();
+    proxy = std::move(other.proxy);
+    input = std::move(other.input);
+    return *this;
+  }
 };
 
 // OpenImageIO's error for `in` (or its global one), never empty.

@@ -1,15 +1,16 @@
 // The DICOM importer's pieces (dicom_importer.cpp is the plugin):
 //   dicom_files.cpp   finds the files of the input and reads their headers;
 //   dicom_input.cpp   the VolumeInput: one frame per z, decoded and rescaled;
-//   dicom_header.cpp  reads one file's header through GDCM into a DicomObject;
+//   dicom_header.cpp  reads one file's header through GDCM into a DicomObject
+//                     (dicom_geometry.cpp: its positions, orientation, rescale);
 //   dicom_structure.cpp checks a file is well-formed before GDCM reads it;
 //   dicom_codecs.cpp  decodes RLE and checks JPEG/JPEG-LS/JPEG 2000 frame headers;
 //   dicom_series.cpp  groups objects into series, picks one, orders its slices
 //                     along the slice normal and plans the value rescale.
-// Only dicom_header.cpp, dicom_input.cpp and dicom_structure.cpp (for the
-// dictionary) include GDCM. Every byte is read through the byte-source seam
-// (GDCM through a std::istream over a ByteSource), so a series can be read
-// from memory.
+// Only dicom_header.cpp, dicom_geometry.cpp, dicom_input.cpp and
+// dicom_structure.cpp (for the dictionary) include GDCM. Every byte is read
+// through the byte-source seam (GDCM through a std::istream over a
+// ByteSource), so a series can be read from memory.
 //
 //   BRICKFMT_ASSIGN_OR_RETURN(auto obj, read_dicom_header(*files, path, /*named=*/true, &seen));
 //   auto series = group_series(objects);
