@@ -282,6 +282,23 @@ if [ -d "$dicom" ]; then
   no_output "dicom missing slice" "$work/gap.brick"
   check "dicom: --allow-missing-slices" 0 "$convert" "$work/ct-gap" --allow-missing-slices -o "$work/gap.brick"
   expect_output "dicom: the gap warned" "about 1 slice missing"
+  # Issue 11 defect 5 (a GE MR series): 2.5 MB of zeros after one file's last
+  # element are padding (all 5 slices, no warning); zeros that end in another
+  # byte are damage in a file of the series: exit 4 unless --allow-missing-slices.
+  mkdir -p "$work/ct-pad"
+  cp "$dicom"/98892001/CT5N/* "$work/ct-pad/"
+  head -c 2500000 /dev/zero >>"$work/ct-pad/2693"
+  check "dicom: zero padding after the last element" 0 "$convert" "$work/ct-pad" -o "$work/pad.brick"
+  if grep -q "warning" "$work/last.out"; then echo "FAIL: DICOM zero padding warned: $(cat "$work/last.out")"; failures=$((failures + 1)); else passes=$((passes + 1)); fi
+  check "dicom: padded inspect" 0 "$inspect" "$work/pad.brick" --json
+  expect_output "dicom: padded file kept" '"dicom.slices": "5"'
+  printf '\001' >>"$work/ct-pad/2693"
+  rm -f "$work/pad.brick"
+  check "dicom: a damaged file of the series" 4 "$convert" "$work/ct-pad" -o "$work/pad.brick"
+  expect_output "dicom: names the damaged file" "ct-pad/2693' (of this series): malformed at byte"
+  no_output "dicom damaged file" "$work/pad.brick"
+  check "dicom: damaged file, --allow-missing-slices" 0 "$convert" "$work/ct-pad" --allow-missing-slices -o "$work/pad.brick"
+  expect_output "dicom: the skip warned" "skipped a damaged or unsupported file: '$work/ct-pad/2693'"
 else
   echo "note: $dicom not installed (Debian package python3-pydicom); real-DICOM checks not run"
 fi

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -770,6 +771,34 @@ TEST(DicomImporter, ZeroBytesAfterTheLastElementArePadding) {
   EXPECT_NE(damaged.status().message().find("no valid VR"), std::string::npos) << damaged.status().message();
 }
 
+// In implicit VR, zero bytes read as empty (0000,0000) elements: zeros that
+// end in anything else are damage (an error), found with one pass over them,
+// not one pass per 8-byte "element" (quadratic: minutes for a fuzzer's input).
+TEST(DicomImporter, ZerosThatEndInOtherBytesAreDamageFoundInOnePass) {
+  TempDir d;
+  Series s = write_series(d, 3, "1.2.826.0.1.3680043.9.7777.1", 1, 45, gdcm::TransferSyntax::ImplicitVRLittleEndian);
+  auto padded = read_file_bytes(s.files[1].path);
+  const std::size_t intact = padded.size();
+  padded.resize(intact + (4u << 20), std::byte{0});
+  padded.push_back(std::byte{1});
+  write_file(s.files[1].path, padded);
+  const auto start = std::chrono::steady_clock::now();
+  auto damaged = brickconv::open_dicom(brickconv::disk_files(), s.files[1].path, {});
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_FALSE(damaged.is_ok());
+  EXPECT_EQ(damaged.status().code(), ErrorCode::kCorrupt);
+  EXPECT_NE(damaged.status().message().find("ends inside an element header"), std::string::npos)
+      << damaged.status().message();
+  // One pass over 4 MiB takes milliseconds; a pass per element, hours.
+  EXPECT_LT(seconds, 20.0);
+  // The same zeros without the last byte are padding.
+  padded.pop_back();
+  write_file(s.files[1].path, padded);
+  auto in = brickconv::open_dicom(brickconv::disk_files(), d.path().string(), {});
+  ASSERT_TRUE(in.is_ok()) << in.status().message();
+  EXPECT_EQ(read_all<std::int16_t>(**in), s.volume);
+}
+
 // GDCM aborts the process on many damaged files: the importer must check them
 // first. Every cut and every damaged byte gives a value or an error, never a crash.
 TEST(DicomImporter, DamagedFilesGiveErrorsNotCrashes) {
@@ -949,8 +978,12 @@ TEST(DicomRealFiles, ZeroPaddingAfterPixelDataAsTheGeFileHad) {
   auto bytes = read_file_bytes(file);
   bytes.resize(bytes.size() + 2'500'000, std::byte{0});
   write_file(tmp.file("MR_padded.dcm"), bytes);
-  if (auto dump = find_tool({"dcmdump"})) {
-    EXPECT_EQ(run_command("'" + *dump + "' '" + tmp.file("MR_padded.dcm") + "'"), 0) << "DCMTK refuses the padded file";
+  // As the issue says of the GE file: GDCM's and DCMTK's dump tools read it without complaint.
+  for (const auto& [tool, library] : {std::pair{"dcmdump", "DCMTK"}, std::pair{"gdcmdump", "GDCM"}}) {
+    if (auto dump = find_tool({tool})) {
+      EXPECT_EQ(run_command("'" + *dump + "' '" + tmp.file("MR_padded.dcm") + "'"), 0)
+          << library << " refuses the padded file";
+    }
   }
   auto plain = brickconv::open_dicom(brickconv::disk_files(), file, {});
   auto padded = brickconv::open_dicom(brickconv::disk_files(), tmp.file("MR_padded.dcm"), {});

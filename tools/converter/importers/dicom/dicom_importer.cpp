@@ -117,9 +117,12 @@ Status account_for_damaged(const std::vector<DamagedFile>& damaged, const DicomS
     if (other || allow) {
       skipped.push_back(d.why);
     } else {
+      // d.why names the file too; say it once.
+      const std::string named = "'" + d.path + "': ";
+      const std::string why = d.why.starts_with(named) ? d.why.substr(named.size()) : d.why;
       refused.push_back("'" + d.path + "' " +
                         (d.identity.series_uid.empty() ? "(its series cannot be told)" : "(of this series)") + ": " +
-                        d.why);
+                        why);
     }
   }
   if (!refused.empty()) {

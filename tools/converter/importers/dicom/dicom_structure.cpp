@@ -303,14 +303,22 @@ class Walker {
     }
   }
 
-  // Whether every byte from `pos` to `end` is zero: padding after the last element.
+  // Whether every byte from `pos` to `end` is zero: padding after the last
+  // element. Asked before every top-level element; the first non-zero byte
+  // found is remembered, so that a run of zeros which ends in other bytes (in
+  // implicit VR it parses as empty (0000,0000) elements) is scanned once, not
+  // once per element.
   Result<bool> zeros_to_end(std::uint64_t pos, std::uint64_t end) {
+    if (nonzero_at_ >= pos && nonzero_at_ < end) return false;
     std::byte chunk[4096];
     while (pos < end) {
       const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(sizeof chunk, end - pos));
       BRICKFMT_RETURN_IF_ERROR(cur_.get(pos, n, chunk));
       for (std::size_t i = 0; i < n; ++i) {
-        if (chunk[i] != std::byte{0}) return false;
+        if (chunk[i] != std::byte{0}) {
+          nonzero_at_ = pos + i;
+          return false;
+        }
       }
       pos += n;
     }
@@ -344,6 +352,7 @@ class Walker {
   std::string where_;
   DicomIdentity* seen_;
   std::uint64_t elements_ = 0;
+  std::uint64_t nonzero_at_ = UINT64_MAX;  // a non-zero byte zeros_to_end found (UINT64_MAX: none yet)
 };
 
 }  // namespace
