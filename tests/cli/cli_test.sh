@@ -97,6 +97,7 @@ check "huge brick index" 2 "$inspect" "$work/ramp.brick" --extract-brick 9999999
 check "bad memory" 2 "$convert" "$work/ramp.raw" --dims 37,29,23 --type u16 --memory lots -o "$work/w.brick"
 check "memory too small" 6 "$convert" synth:ramp:512x512x64:u16 --memory 1MiB -o "$work/w.brick"
 expect_output "memory message" "memory"
+expect_output "memory message names the flag" "(--memory sets the budget)"
 check "missing input" 3 "$convert" "$work/nope.nrrd" -o "$work/w.brick"
 # Lossy coding (format 1.2): float only, the bound shown, verify and check-levels clean.
 check "zfp on float data" 0 "$convert" synth:sphere:40x36x30:f32 --brick 16 --codec zfp:accuracy=1e-3 -o "$work/zfp.brick" -q
@@ -379,8 +380,12 @@ expect_output "--help: --allow-missing-slices" "--allow-missing-slices"
 # Interrupted conversion: exit 130, nothing under the target name, no temporaries.
 "$convert" synth:mandelbulb:384x384x384:u16 -o "$work/int.brick" -q --threads 1 2>"$work/int.err" &
 pid=$!
-sleep 3  # past start-up (~1 s on a loaded machine: ~260 shared libraries), long before the ~25 s conversion ends
-kill -INT "$pid"
+# A background job starts with SIGINT ignored until the tool installs its handler (slow to come on a
+# loaded machine), so one early signal can be lost: repeat it until the tool has gone.
+for _ in $(seq 1 120); do
+  sleep 0.25
+  kill -INT "$pid" 2>/dev/null || break
+done
 wait "$pid"
 rc=$?
 if [ "$rc" -ne 130 ]; then echo "FAIL: interrupted convert exit $rc, expected 130"; failures=$((failures + 1)); else passes=$((passes + 1)); fi

@@ -14,8 +14,6 @@ namespace {
 
 constexpr char kSuperMagic[8] = {'B', 'R', 'I', 'C', 'K', 'F', 'M', 'T'};
 constexpr char kIndexMagic[4] = {'B', 'I', 'D', 'X'};
-constexpr std::size_t kMaxKeyBytes = 64 * 1024;
-constexpr std::size_t kMaxValueBytes = 16 * 1024 * 1024;
 
 std::string at(std::size_t pos) { return " (index byte " + std::to_string(pos) + ")"; }
 
@@ -125,7 +123,7 @@ std::vector<std::byte> encode_index(const IndexContents& index) {
   w.put<std::uint8_t>(static_cast<std::uint8_t>(v.components));
   w.put<std::uint8_t>(static_cast<std::uint8_t>(d.ghost));
   w.put<std::uint8_t>(static_cast<std::uint8_t>(d.layout));
-  w.put<std::uint8_t>(static_cast<std::uint8_t>(d.filter));
+  w.put<std::uint8_t>(static_cast<std::uint8_t>(d.downsample));
   w.put<std::uint8_t>(static_cast<std::uint8_t>(d.codec.id));
   w.put<std::int8_t>(static_cast<std::int8_t>(d.codec.level));
   w.put<std::uint8_t>(0);
@@ -250,7 +248,7 @@ Status decode_header(ByteReader& r, FileDescription& d, std::uint32_t* level_cou
   if (layout > 3) return corrupt("unknown layout id " + std::to_string(layout) + at(95));
   d.layout = static_cast<Layout>(layout);
   if (filter > 5) return corrupt("unknown downsampling filter id " + std::to_string(filter) + at(96));
-  d.filter = static_cast<DownsampleFilter>(filter);
+  d.downsample = static_cast<DownsampleFilter>(filter);
   if (!codec_id_from_u8(codec, &d.codec.id))
     return unknown_feature(d, "unknown codec id " + std::to_string(codec) + at(97));
   d.codec.level = level;
@@ -517,7 +515,7 @@ Status decode_histograms_and_metadata(ByteReader& r, IndexContents& out) {
   for (std::uint32_t i = 0; i < entries; ++i) {
     std::string key, value;
     const std::size_t pos = r.pos();
-    if (!r.get_string(&key, kMaxKeyBytes) || !r.get_string(&value, kMaxValueBytes)) {
+    if (!r.get_string(&key, kMaxMetadataKeyBytes) || !r.get_string(&value, kMaxMetadataValueBytes)) {
       return corrupt("metadata entry " + std::to_string(i) + " is truncated or too long" + at(pos));
     }
     out.desc.volume.metadata.emplace_back(std::move(key), std::move(value));
