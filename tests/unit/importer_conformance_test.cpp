@@ -32,6 +32,7 @@
 #include "fixtures_util.hpp"
 #include "importers/dicom/dicom_series.hpp"
 #include "importers/importers.hpp"
+#include "netcdf_fixtures.hpp"
 
 namespace {
 
@@ -147,20 +148,9 @@ void write_synthetic(Fixture& f) {
   f.reference = native_bytes(v);
 }
 
-#define NC_OK(x) ASSERT_EQ((x), NC_NOERR) << nc_strerror(x)
-
 template <class T>
 void write_netcdf_file(const std::string& name, int cmode, nc_type type, const std::vector<T>& values) {
-  int nc, dz, dy, dx, v;
-  NC_OK(nc_create(disk(name).c_str(), cmode | NC_CLOBBER, &nc));
-  NC_OK(nc_def_dim(nc, "z", kNz, &dz));
-  NC_OK(nc_def_dim(nc, "y", kNy, &dy));
-  NC_OK(nc_def_dim(nc, "x", kNx, &dx));
-  const int dims[3] = {dz, dy, dx};
-  NC_OK(nc_def_var(nc, "v", type, 3, dims, &v));
-  NC_OK(nc_enddef(nc));
-  NC_OK(nc_put_var(nc, v, values.data()));
-  NC_OK(nc_close(nc));
+  write_netcdf_zyx(disk(name), cmode, type, values, {kNz, kNy, kNx});
 }
 
 void write_netcdf_classic(Fixture& f) {

@@ -13,6 +13,7 @@
 
 #include "fixtures_util.hpp"
 #include "importers/importers.hpp"
+#include "netcdf_fixtures.hpp"
 #include "sci_fixtures.hpp"
 
 namespace {
@@ -20,8 +21,6 @@ namespace {
 using brickfmt::ErrorCode;
 using brickfmt::VoxelType;
 using namespace brickfmt_test;
-
-#define NC_OK(expr) ASSERT_EQ((expr), NC_NOERR) << #expr << ": " << nc_strerror(expr)
 
 constexpr std::size_t kNx = 7, kNy = 5, kNz = 4;
 
@@ -32,16 +31,7 @@ brickconv::OpenResult open_nc(const std::string& path, brickconv::ImportOptions 
 // Writes a file with one 3-D variable v(z, y, x) of type T.
 template <class T>
 void write_zyx(const std::string& path, int cmode, nc_type type, const std::vector<T>& values) {
-  int nc, dz, dy, dx, v;
-  NC_OK(nc_create(path.c_str(), cmode | NC_CLOBBER, &nc));
-  NC_OK(nc_def_dim(nc, "z", kNz, &dz));
-  NC_OK(nc_def_dim(nc, "y", kNy, &dy));
-  NC_OK(nc_def_dim(nc, "x", kNx, &dx));
-  const int dims[3] = {dz, dy, dx};
-  NC_OK(nc_def_var(nc, "v", type, 3, dims, &v));
-  NC_OK(nc_enddef(nc));
-  NC_OK(nc_put_var(nc, v, values.data()));
-  NC_OK(nc_close(nc));
+  write_netcdf_zyx(path, cmode, type, values, {kNz, kNy, kNx});
 }
 
 struct FormatCase {
