@@ -10,6 +10,7 @@
 #include "builder/build_plan.hpp"
 #include "builder/cascade.hpp"
 #include "builder/file_assembler.hpp"
+#include "core/api_errors.hpp"
 #include "io/output_file.hpp"
 
 namespace brickfmt {
@@ -42,7 +43,7 @@ LossyInfo summarize_losses(const detail::BuildPlan& plan, const std::vector<deta
 }
 }  // namespace
 
-Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, const std::string& output_path) {
+Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, const std::string& output_path) try {
   using namespace detail;
   const auto t0 = std::chrono::steady_clock::now();
   BRICKFMT_ASSIGN_OR_RETURN(BuildPlan plan, resolve_build_plan(source.describe(), options));
@@ -74,14 +75,18 @@ Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, 
   index.histograms = std::move(cascade->histograms);
   index.sub_brick_stats = std::move(cascade->sub_brick_stats);
   if (plan.encode.lossy()) index.desc.lossy = summarize_losses(plan, cascade->losses);
-  if (options.progress) {
-    BuildProgress p;
-    p.slices_done = p.slices_total = plan.desc.volume.dims[2];
-    p.assembling = true;
-    if (!options.progress(p)) return cancelled("cancelled while writing the file");
-  }
-  BRICKFMT_ASSIGN_OR_RETURN(std::uint64_t file_bytes, assemble_file(out, index, stager));
-  BRICKFMT_RETURN_IF_ERROR(out.commit(options.fsync));
+  // While the file is written the callback is asked again every 64 MiB: a large file
+  // (gigabytes copied from the spill file) can still be cancelled before it is named.
+  BuildProgress assembling;
+  assembling.slices_done = assembling.slices_total = plan.desc.volume.dims[2];
+  assembling.assembling = true;
+  auto keep_going = [&](std::uint64_t written) {
+    assembling.stored_bytes = written;
+    return !options.progress || options.progress(assembling);
+  };
+  if (!keep_going(0)) return cancelled("cancelled while writing the file");
+  BRICKFMT_ASSIGN_OR_RETURN(std::uint64_t file_bytes, assemble_file(out, index, stager, keep_going));
+  BRICKFMT_RETURN_IF_ERROR(commit_file(out, index, options.fsync));
 
   BuildReport report;
   report.description = index.desc;
@@ -97,6 +102,8 @@ Result<BuildReport> build_file(SlabSource& source, const BuildOptions& options, 
   report.spilled_bytes = stager.spilled_bytes();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;
+} catch (...) {
+  return detail::status_from_exception("build_file");
 }
 
 }  // namespace brickfmt
