@@ -8,6 +8,7 @@ packages=(
   liblz4-dev libzstd-dev libbz2-dev zlib1g-dev libxxhash-dev libzfp-dev
   libtbb-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libgmp-dev libmpfr-dev                               # exact rationals and correct rounding: the float-mean references
   lz4 zstd time
   teem-apps python3-nibabel mricron-data   # other software's writers and real MRI data, for the tests
   libnetcdf-dev libhdf5-dev libopenimageio-dev          # netCDF, HDF5 and image-stack importers

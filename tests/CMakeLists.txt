@@ -11,10 +11,15 @@ target_link_libraries(brickfmt_tests PRIVATE PkgConfig::NETCDF hdf5::hdf5 OpenIm
 # The DICOM tests write their series with GDCM, and check brick-convert's privacy filter on them.
 find_package(GDCM REQUIRED)
 target_link_libraries(brickfmt_tests PRIVATE gdcmMSFF gdcmDSED gdcmCommon)
+# The exact-mean reference (support/exact_mean_reference.hpp): GMP rationals, MPFR's rounding.
+pkg_check_modules(GMP_MPFR REQUIRED IMPORTED_TARGET gmpxx mpfr)
+target_link_libraries(brickfmt_tests PRIVATE PkgConfig::GMP_MPFR)
 # The renderer tests render through brick-view's library.
 target_link_libraries(brickfmt_tests PRIVATE brick_render brick_bench_core)
 target_sources(brickfmt_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/converter/metadata_privacy.cpp)
 target_include_directories(brickfmt_tests PRIVATE ${XXHASH_INCLUDE_DIRS} ${ZFP_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${PROJECT_SOURCE_DIR}/tools/converter ${CMAKE_CURRENT_SOURCE_DIR})
+# brick-inspect --check-levels' exact mean (header-only), checked against the same reference.
+target_include_directories(brickfmt_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/inspect)
 target_compile_options(brickfmt_tests PRIVATE ${BRICKFMT_WARNINGS})
 gtest_discover_tests(brickfmt_tests DISCOVERY_TIMEOUT 60)
 

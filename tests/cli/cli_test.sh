@@ -110,6 +110,38 @@ check "quantize 8 with zstd" 0 "$convert" synth:sphere:40x36x30:f64 --brick 16 -
 check "inspect a quantised file" 0 "$inspect" "$work/q8.brick"
 expect_output "inspect shows the quantisation bound" "lossy     quantized to 8 bits"
 check "check-levels on a quantised file" 0 "$inspect" "$work/q8.brick" --check-levels
+# --check-levels recomputes float means exactly, with no ulp allowance (issue 11, defect 1:
+# it used to report MISMATCH on valid files). The three cases that failed: float32 with
+# ±FLT_MAX beside small values in 2 components, float64 big-endian extremes, float32 zfp with
+# specials (lossy: within the recorded bound); and the same specials lossless.
+python3 - "$work" <<'PYEOF'
+import random, struct, sys
+w, r = sys.argv[1], random.Random(11)
+M, D, n = struct.unpack('<f', b'\xff\xff\x7f\x7f')[0], sys.float_info.max, 21 * 19 * 13
+with open(w + '/fltmax2.raw', 'wb') as f:
+    for _ in range(2 * n):
+        f.write(struct.pack('<f', M if r.random() < 0.05 else -M if r.random() < 0.03 else r.gauss(0, 10)))
+with open(w + '/extremes_be.raw', 'wb') as f:
+    for _ in range(n):
+        f.write(struct.pack('>d', [D, -D, 5e-324, -5e-324, 2.2250738585072014e-308, r.gauss(0, 1e300), r.gauss(0, 1), 0.0][r.randrange(8)]))
+with open(w + '/specials.raw', 'wb') as f:
+    for _ in range(n):
+        k = r.randrange(40)
+        v = [float('nan'), float('inf'), float('-inf'), -0.0, 1e-45, M, -M][k] if k < 7 else r.gauss(100, 10)
+        f.write(struct.pack('<f', v))
+PYEOF
+check "float32 FLT_MAX, 2 components" 0 "$convert" "$work/fltmax2.raw" --dims 21,19,13 --type f32 --components 2 --brick 8 -q -o "$work/m1.brick"
+check "check-levels: float32 FLT_MAX, 2 components" 0 "$inspect" "$work/m1.brick" --check-levels
+expect_output "check-levels exact on FLT_MAX" ": OK:"
+check "float64 big-endian extremes" 0 "$convert" "$work/extremes_be.raw" --dims 21,19,13 --type f64 --endian big --brick 8 -q -o "$work/m2.brick"
+check "check-levels: float64 big-endian extremes" 0 "$inspect" "$work/m2.brick" --check-levels --json
+expect_output "check-levels json ok" '"ok": true'
+check "float32 zfp with specials" 0 "$convert" "$work/specials.raw" --dims 21,19,13 --type f32 --codec zfp:accuracy=1e-3 --brick 8 -q -o "$work/m3.brick"
+check "check-levels: float32 zfp with specials" 0 "$inspect" "$work/m3.brick" --check-levels
+expect_output "check-levels zfp specials" ": OK:"
+check "float32 specials, lossless" 0 "$convert" "$work/specials.raw" --dims 21,19,13 --type f32 --brick 8 -q -o "$work/m4.brick"
+check "check-levels: float32 specials, lossless" 0 "$inspect" "$work/m4.brick" --check-levels
+expect_output "check-levels exact on specials" ": OK:"
 check "zfp on integer data" 2 "$convert" synth:ramp:8x8x8:u16 --codec zfp:accuracy=1 -o "$work/w.brick"
 expect_output "integer zfp error suggests a lossless codec" "use a lossless codec"
 check "quantize on integer data" 2 "$convert" synth:ramp:8x8x8:u16 --quantize 16 -o "$work/w.brick"

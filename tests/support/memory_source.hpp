@@ -11,6 +11,7 @@
 
 #include "brickfmt/format.hpp"
 #include "brickfmt/slab_source.hpp"
+#include "exact_mean_reference.hpp"
 
 namespace brickfmt::testing {
 
@@ -70,7 +71,22 @@ class TempDir {
 // Reference exact mean over the whole level-0 footprint of every voxel of a
 // level with the given factors, written directly from the definition (one sum
 // over the footprint, no cascade): integers in __int128 rounded half-to-even,
-// floats in long double rounded once.
+// floats exactly (GMP) and rounded once (MPFR), exact_mean_reference.hpp.
+template <class T>
+struct FloatReferenceOf {
+  using type = char;  // integers: unused
+};
+template <>
+struct FloatReferenceOf<float> {
+  using type = ReferenceMean<float>;
+};
+template <>
+struct FloatReferenceOf<double> {
+  using type = ReferenceMean<double>;
+};
+template <class T>
+using FloatReference = typename FloatReferenceOf<T>::type;
+
 template <class T>
 std::vector<T> reference_mean_level(const std::vector<T>& l0, const Vec3u& n0, std::uint32_t comps,
                                     const Vec3u& factors, const Vec3u& dims) {
@@ -80,24 +96,22 @@ std::vector<T> reference_mean_level(const std::vector<T>& l0, const Vec3u& n0, s
       for (std::uint64_t x = 0; x < dims[0]; ++x)
         for (std::uint32_t c = 0; c < comps; ++c) {
           TestInt128 isum = 0;
-          long double fsum = 0;
-          bool first = true;
+          FloatReference<T> fsum;
           std::uint64_t count = 0;
           for (std::uint64_t zz = z * factors[2]; zz < std::min((z + 1) * factors[2], n0[2]); ++zz)
             for (std::uint64_t yy = y * factors[1]; yy < std::min((y + 1) * factors[1], n0[1]); ++yy)
               for (std::uint64_t xx = x * factors[0]; xx < std::min((x + 1) * factors[0], n0[0]); ++xx) {
                 const T v = l0[((zz * n0[1] + yy) * n0[0] + xx) * comps + c];
                 if constexpr (std::is_floating_point_v<T>) {
-                  fsum = first ? static_cast<long double>(v) : fsum + static_cast<long double>(v);
+                  fsum.add(v);
                 } else {
                   isum += static_cast<TestInt128>(v);
                 }
-                first = false;
                 ++count;
               }
           T r;
           if constexpr (std::is_floating_point_v<T>) {
-            r = static_cast<T>(fsum / static_cast<long double>(count));
+            r = fsum.mean();
           } else {
             const TestInt128 n = count;
             TestInt128 q = isum / n, rem = isum % n;

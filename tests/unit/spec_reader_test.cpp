@@ -816,64 +816,33 @@ u64 scalar_at(const File& f, const Bytes& level, u64 voxel, u32 comp) {
   return load_bits(level.data() + voxel * f.voxel_bytes() + comp * f.scalar(), f.scalar());
 }
 
-// Expected level k (k ≥ 1) from the spec's §10 and the decoded finer levels.
-template <class W>
+// §10.1 floats: the correctly rounded (to nearest, ties to even) mean of the level-0
+// footprint's values, specials by §10.3 — in exact rational arithmetic (GMP, rounded by MPFR:
+// support/exact_mean_reference.hpp), straight from the footprint, no cascade.
+template <class F>
 Bytes expected_float_mean(const File& f, const Bytes& level0, std::size_t k) {
   const u64 s = f.scalar();
   const u32 C = f.h.comps;
-  // S_0 = level-0 values; S_j from S_{j-1}, children in child order, per plane sequential.
-  std::vector<W> sums(f.levels[0].voxels() * C);
-  for (u64 i = 0; i < sums.size(); ++i) {
-    const u64 b = load_bits(level0.data() + i * s, s);
-    sums[i] =
-        s == 4 ? static_cast<W>(std::bit_cast<float>(static_cast<u32>(b))) : static_cast<W>(std::bit_cast<double>(b));
-  }
-  for (std::size_t j = 1; j <= k; ++j) {
-    const Level& fine = f.levels[j - 1];
-    const Level& coarse = f.levels[j];
-    std::vector<W> next(coarse.voxels() * C);
-    for (u64 z = 0; z < coarse.dims[2]; ++z)
-      for (u64 y = 0; y < coarse.dims[1]; ++y)
-        for (u64 x = 0; x < coarse.dims[0]; ++x) {
-          const std::vector<u64> ch = children(fine, coarse, x, y, z);
-          const u64 per_plane =
-              ch.size() / ((coarse.factors[2] != fine.factors[2] && 2 * z + 1 < fine.dims[2]) ? 2 : 1);
-          for (u32 c = 0; c < C; ++c) {
-            W total{};
-            for (u64 p = 0; p < ch.size() / per_plane; ++p) {
-              W plane = sums[ch[p * per_plane] * C + c];
-              for (u64 i = 1; i < per_plane; ++i) plane = plane + sums[ch[p * per_plane + i] * C + c];
-              total = p == 0 ? plane : total + plane;
-            }
-            next[(x + coarse.dims[0] * (y + coarse.dims[1] * z)) * C + c] = total;
-          }
-        }
-    sums = std::move(next);
-  }
+  const Level& l0 = f.levels[0];
   const Level& lv = f.levels[k];
   Bytes out(lv.voxels() * f.voxel_bytes());
   for (u64 z = 0; z < lv.dims[2]; ++z)
     for (u64 y = 0; y < lv.dims[1]; ++y)
-      for (u64 x = 0; x < lv.dims[0]; ++x) {
-        u64 count = 1;
-        const u64 pos[3] = {x, y, z};
-        for (int a = 0; a < 3; ++a) {
-          const u64 lo = pos[a] * lv.factors[a];
-          count *= std::min(lo + lv.factors[a], f.h.dims[a]) - lo;
-        }
-        const u64 v = x + lv.dims[0] * (y + lv.dims[1] * z);
+      for (u64 x = 0; x < lv.dims[0]; ++x)
         for (u32 c = 0; c < C; ++c) {
-          const W m = sums[v * C + c] / static_cast<W>(count);
-          u8* dst = out.data() + v * f.voxel_bytes() + c * s;
-          if (s == 4) {
-            const float r = static_cast<float>(m);
-            std::memcpy(dst, &r, 4);
-          } else {
-            const double r = static_cast<double>(m);
-            std::memcpy(dst, &r, 8);
-          }
+          brickfmt::testing::ReferenceMean<F> mean;
+          for (u64 zz = z * lv.factors[2]; zz < std::min((z + 1) * lv.factors[2], l0.dims[2]); ++zz)
+            for (u64 yy = y * lv.factors[1]; yy < std::min((y + 1) * lv.factors[1], l0.dims[1]); ++yy)
+              for (u64 xx = x * lv.factors[0]; xx < std::min((x + 1) * lv.factors[0], l0.dims[0]); ++xx) {
+                const u64 b = load_bits(level0.data() + ((xx + l0.dims[0] * (yy + l0.dims[1] * zz)) * C + c) * s, s);
+                if constexpr (sizeof(F) == 4)
+                  mean.add(std::bit_cast<float>(static_cast<u32>(b)));
+                else
+                  mean.add(std::bit_cast<double>(b));
+              }
+          const F r = mean.mean();
+          std::memcpy(out.data() + (x + lv.dims[0] * (y + lv.dims[1] * z)) * f.voxel_bytes() + c * s, &r, s);
         }
-      }
   return out;
 }
 
@@ -882,8 +851,8 @@ Bytes expected_level(const File& f, const LevelData& data, std::size_t k) {
   const u32 C = f.h.comps;
   const u64 s = f.scalar();
   const Level& lv = f.levels[k];
-  if (f.h.downsample == 0 && type == 8) return expected_float_mean<double>(f, data[0], k);
-  if (f.h.downsample == 0 && type == 9) return expected_float_mean<long double>(f, data[0], k);
+  if (f.h.downsample == 0 && type == 8) return expected_float_mean<float>(f, data[0], k);
+  if (f.h.downsample == 0 && type == 9) return expected_float_mean<double>(f, data[0], k);
   Bytes out(lv.voxels() * f.voxel_bytes());
   for (u64 z = 0; z < lv.dims[2]; ++z)
     for (u64 y = 0; y < lv.dims[1]; ++y)

@@ -22,13 +22,12 @@ VerifyResult verify_file(const brickfmt::Reader& r, unsigned threads, bool quiet
 
 struct CheckLevelsResult {
   std::uint64_t voxels_checked = 0;
-  std::uint64_t inexact_float_voxels = 0;       // float means one ulp from the long-double reference
   std::uint64_t within_lossy_bound_voxels = 0;  // lossy files: differ, but within the recorded bounds
   bool not_applicable = false;
   std::vector<std::string> problems;
 };
-// Recomputes every coarse level from level 0 (mean, min, max, nearest) and compares
-// (lossy files: within level k's recorded bound plus level 0's).
+// Recomputes every coarse level from level 0 (mean, min, max, nearest) and compares bit for
+// bit (lossy files: within level k's recorded bound plus level 0's).
 CheckLevelsResult check_levels(const brickfmt::Reader& r);
 
 brickfmt::Status extract_level(const brickfmt::Reader& r, std::size_t level, const std::string& out);

@@ -1,13 +1,16 @@
 // --check-levels: recomputes every coarse level from level 0 by the filter's
-// definition over each voxel's whole level-0 footprint (spec/FORMAT.md
-// §Downsampling), independently of the builder's cascade, and compares; in a
-// lossy file (format 1.2), within the error bounds the file records.
+// definition over each voxel's whole level-0 footprint (spec/FORMAT.md §10),
+// independently of the builder's cascade, and compares bit for bit (float means:
+// the correctly rounded exact mean, inspect_exact_mean.hpp); in a lossy file
+// (format 1.2), within the error bounds the file records.
 // Streams level 0 one brick row of slices at a time.
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include "inspect_actions.hpp"
+#include "inspect_exact_mean.hpp"
 
 namespace brickinspect {
 namespace {
@@ -40,10 +43,14 @@ auto key_of(T v) {
   }
 }
 
+struct NoFloatMean {};
+template <class T>
+using FloatMeanOf = std::conditional_t<std::is_floating_point_v<T>, FootprintMean<T>, NoFloatMean>;
+
 template <class T>
 struct Acc {
   Int128 isum = 0;
-  long double fsum = 0;
+  FloatMeanOf<T> fmean;  // floats: the exact footprint sum
   std::uint64_t count = 0;
   T pick{};  // min / max / nearest
   bool have = false;
@@ -59,7 +66,8 @@ class LevelChecker {
     // A lossy file: level 0 decodes within e0 of its lossless values and level k within
     // e_k of the cascade's; mean, min, max and nearest move by at most e0 when their
     // inputs do, so the file's level k lies within e_k + e0 of the definition applied
-    // to the decoded level 0 (plus the roundings, allowed as two ulps).
+    // to the decoded level 0 (plus the two means' roundings, allowed as two ulps). An
+    // exact file must match bit for bit.
     if (const auto& l = r.description().lossy) tolerance_ = l->level_max_abs_error.at(k) + l->level_max_abs_error.at(0);
     acc_.resize(lv_.dims[0] * lv_.dims[1] * comps_);
     expected_.resize(lv_.dims[0] * lv_.dims[1] * std::min<std::uint64_t>(r.description().brick_inner[2], lv_.dims[2]) *
@@ -77,7 +85,7 @@ class LevelChecker {
           Acc<T>& a = acc_[o + c];
           ++a.count;
           if constexpr (std::is_floating_point_v<T>)
-            a.fsum += static_cast<long double>(v);
+            a.fmean.add(v);
           else
             a.isum += static_cast<Int128>(v);
           if (is_nan_value(v)) {
@@ -111,7 +119,6 @@ class LevelChecker {
   }
 
   std::uint64_t mismatches() const { return mismatches_; }
-  std::uint64_t inexact_floats() const { return inexact_; }
   std::uint64_t within_lossy_bound() const { return within_bound_; }
   const std::string& first_problem() const { return first_; }
   std::uint64_t checked() const { return checked_; }
@@ -121,7 +128,7 @@ class LevelChecker {
     switch (r_.description().filter) {
       case DownsampleFilter::kMean:
         if constexpr (std::is_floating_point_v<T>) {
-          return static_cast<T>(a.fsum / static_cast<long double>(a.count));
+          return a.fmean.mean(a.count);
         } else {
           const Int128 n = a.count;
           Int128 q = a.isum / n, rem = a.isum % n;
@@ -162,12 +169,6 @@ class LevelChecker {
       const T want = expected_[i], have = g[i];
       if (std::memcmp(&want, &have, sizeof(T)) == 0 || (is_nan_value(want) && is_nan_value(have))) continue;
       if constexpr (std::is_floating_point_v<T>) {
-        // Float means are summed in double (float32) or long double (float64) in the
-        // cascade's order; allow the last bit, and count it.
-        if (std::nextafter(want, have) == have) {
-          ++inexact_;
-          continue;
-        }
         if (tolerance_ >= 0) {
           const long double big =
               std::max(std::fabs(static_cast<long double>(want)), std::fabs(static_cast<long double>(have)));
@@ -197,7 +198,7 @@ class LevelChecker {
   std::uint32_t comps_;
   std::vector<Acc<T>> acc_;
   std::vector<T> expected_;
-  std::uint64_t mismatches_ = 0, inexact_ = 0, checked_ = 0, within_bound_ = 0;
+  std::uint64_t mismatches_ = 0, checked_ = 0, within_bound_ = 0;
   long double tolerance_ = -1;  // < 0: an exact file
   std::string first_;
 };
@@ -225,7 +226,6 @@ CheckLevelsResult check_typed(const Reader& r) {
   }
   for (std::size_t i = 0; i < levels.size(); ++i) {
     res.voxels_checked += levels[i].checked();
-    res.inexact_float_voxels += levels[i].inexact_floats();
     res.within_lossy_bound_voxels += levels[i].within_lossy_bound();
     if (levels[i].mismatches()) {
       res.problems.push_back(std::to_string(levels[i].mismatches()) +

@@ -135,21 +135,16 @@ int main(int argc, char** argv) {
                        {"ok", res.problems.empty()},
                        {"filter", brickfmt::filter_name(r.description().filter)},
                        {"voxels_checked", res.voxels_checked},
-                       {"inexact_float_voxels", res.inexact_float_voxels},
                        {"within_lossy_bound_voxels", res.within_lossy_bound_voxels},
                        {"problems", res.problems}};
       std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     } else {
       for (const auto& p : res.problems) std::fprintf(stderr, "brick-inspect: %s\n", p.c_str());
       if (!res.not_applicable) {
-        std::printf("%s: %s: %llu coarse voxels recomputed from level 0 by the %s definition; %llu differ%s\n",
+        std::printf("%s: %s: %llu coarse voxels recomputed from level 0 by the %s definition; %llu differ\n",
                     path.c_str(), res.problems.empty() ? "OK" : "MISMATCH", (unsigned long long)res.voxels_checked,
                     brickfmt::filter_name(r.description().filter),
-                    (unsigned long long)(res.problems.empty() ? 0 : res.problems.size()),
-                    res.inexact_float_voxels ? (" (" + std::to_string(res.inexact_float_voxels) +
-                                                " float voxels one ulp off the long-double reference)")
-                                                   .c_str()
-                                             : "");
+                    (unsigned long long)(res.problems.empty() ? 0 : res.problems.size()));
         if (res.within_lossy_bound_voxels) {
           std::printf(
               "%s: lossy file: %llu coarse voxels differ from the definition within the recorded error bounds\n",

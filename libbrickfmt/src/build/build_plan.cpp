@@ -9,6 +9,7 @@
 #include <cmath>
 #include <thread>
 
+#include "build/float_mean.hpp"
 #include "build/wide_sum.hpp"
 #include "codec/codec.hpp"
 #include "format/scalar_traits.hpp"
@@ -25,8 +26,17 @@ std::uint64_t default_memory_budget() {
 namespace detail {
 namespace {
 
-std::size_t wide_size(VoxelType t) {
-  return dispatch_voxel_type(t, [](auto v) { return sizeof(Wide<decltype(v)>); });
+// Bytes per voxel and component of a pending plane of mean sums (cascade.cpp): the sum, and
+// for floats the worst case of the exact pool, one entry per sum (float_mean.hpp) — reached
+// only by data whose every footprint sum needs the exact accumulator, but then reached.
+std::size_t mean_sum_bytes(VoxelType t) {
+  return dispatch_voxel_type(t, [](auto v) -> std::size_t {
+    using T = decltype(v);
+    if constexpr (std::is_floating_point_v<T>)
+      return sizeof(FloatSlot<T>) + sizeof(ExactSum<T>);
+    else
+      return sizeof(Wide<T>);
+  });
 }
 
 // Allowance for what is not counted buffer by buffer: the output write buffer,
@@ -151,6 +161,7 @@ std::uint64_t estimate_build_memory(const VolumeDesc& volume, const BuildOptions
   const std::uint64_t vb = volume.voxel_bytes();
   const std::uint64_t bins = histogram_bin_count(volume.type);
   const auto levels = plan_levels(volume.dims, volume.spacing, volume.origin, o.brick_inner);
+  const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
   std::uint64_t bytes = 0, records = 0;
   for (std::size_t k = 0; k < levels.size(); ++k) {
     const LevelGeometry& lv = levels[k];
@@ -162,12 +173,13 @@ std::uint64_t estimate_build_memory(const VolumeDesc& volume, const BuildOptions
       bytes += (lv.dims[1] * g[0] + 16 * g[0] * g[1]) * volume.components * 2 * voxel_type_size(volume.type);
     }
     if (k + 1 < levels.size() && o.filter == DownsampleFilter::kMean) {
-      bytes += levels[k + 1].dims[0] * levels[k + 1].dims[1] * volume.components * wide_size(volume.type);
+      const std::uint64_t mx = levels[k + 1].dims[0], my = levels[k + 1].dims[1];
+      bytes += mx * my * volume.components * mean_sum_bytes(volume.type);
+      if (voxel_type_is_float(volume.type)) bytes += my * 32 + threads * mx * 8;  // row pools; a row of flags per task
     }
     bytes += bins * volume.components * 8;  // the level's histogram
     records += product(lv.brick_grid);
   }
-  const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
   const std::uint64_t brick =
       (o.brick_inner[0] + 2 * o.ghost) * (o.brick_inner[1] + 2 * o.ghost) * (o.brick_inner[2] + 2 * o.ghost) * vb;
   // Per thread: raw + shuffled + compressed (≈ raw) + sample; a 64-bit histogram and two

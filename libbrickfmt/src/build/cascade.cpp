@@ -10,6 +10,7 @@
 #include <mutex>
 
 #include "build/downsample_filters.hpp"
+#include "build/float_mean.hpp"
 #include "build/plane_ring.hpp"
 #include "build/sub_brick_stats.hpp"
 #include "build/wide_sum.hpp"
@@ -37,14 +38,23 @@ class ErrorSlot {
 
 template <class T>
 class Cascade {
-  using W = Wide<T>;
+  static constexpr bool kFloat = std::is_floating_point_v<T>;
+  // A footprint sum: exact integers (wide_sum.hpp), or the float slots of float_mean.hpp.
+  using Sum = typename std::conditional_t<kFloat, FloatSlotOf<T>, WideOf<T>>::type;
+  using Pool = std::conditional_t<kFloat, SumPool<T>, char>;  // floats: a row's exact sums
+
+  // Mean filter: the next level's plane of footprint sums, being accumulated.
+  struct Pending {
+    std::vector<Sum> sums;    // [y][x][component]
+    std::vector<Pool> pools;  // floats: one per row
+  };
 
   struct Level {
     LevelGeometry geom;
     PlaneRing ring;
     std::uint64_t next_row = 0;
     std::array<bool, 3> halve_to_next{false, false, false};
-    std::vector<W> pending;                // mean: the next level's plane of footprint sums, being accumulated
+    Pending pending;
     std::vector<std::uint64_t> histogram;  // [component][bin]
     std::vector<std::uint64_t> nan_counts;
     std::vector<SubBrickAccumulator<T>> sub_bricks;  // one per plan.sub_bricks
@@ -71,7 +81,8 @@ class Cascade {
       if (k + 1 < levels.size()) {
         for (int a = 0; a < 3; ++a) L.halve_to_next[a] = levels[k + 1].factors[a] != levels[k].factors[a];
         if (plan.desc.filter == DownsampleFilter::kMean) {
-          L.pending.resize(levels[k + 1].dims[0] * levels[k + 1].dims[1] * comps_);
+          L.pending.sums.resize(levels[k + 1].dims[0] * levels[k + 1].dims[1] * comps_);
+          if constexpr (kFloat) L.pending.pools.resize(levels[k + 1].dims[1]);
         }
       }
     }
@@ -115,7 +126,7 @@ class Cascade {
  private:
   // Plane z of level k is in levels_[k].ring; `wide` holds its footprint sums
   // (mean filter, k ≥ 1), else null.
-  Status push_plane(std::size_t k, std::uint64_t z, const W* wide) {
+  Status push_plane(std::size_t k, std::uint64_t z, const Pending* wide) {
     BRICKFMT_RETURN_IF_ERROR(cut_ready_rows(k, z));
     for (auto& acc : levels_[k].sub_bricks) acc.add_plane(reinterpret_cast<const T*>(levels_[k].ring.plane(z)), z);
     if (k + 1 < levels_.size()) return downsample(k, z, wide);
@@ -199,7 +210,7 @@ class Cascade {
     }
   }
 
-  Status downsample(std::size_t k, std::uint64_t z, const W* wide) {
+  Status downsample(std::size_t k, std::uint64_t z, const Pending* wide) {
     Level& L = levels_[k];
     Level& N = levels_[k + 1];
     const bool hz = L.halve_to_next[2];
@@ -208,8 +219,8 @@ class Cascade {
     if (plan_.desc.filter == DownsampleFilter::kMean) {
       accumulate_sums(L, N, z, wide, /*first=*/!hz || z % 2 == 0);
       if (!complete) return Status::ok();
-      round_means(N, zn, L.pending.data());
-      return push_plane(k + 1, zn, L.pending.data());
+      round_means(N, zn, L.pending);
+      return push_plane(k + 1, zn, &L.pending);
     }
     if (!complete) return Status::ok();
     reduce_plane(L, N, z, hz && z % 2 == 1);
@@ -217,15 +228,42 @@ class Cascade {
   }
 
   // pending (next level's plane) = or += the x/y reduction of plane z.
-  void accumulate_sums(Level& L, Level& N, std::uint64_t z, const W* wide, bool first) {
+  void accumulate_sums(Level& L, Level& N, std::uint64_t z, const Pending* wide, bool first) {
     const T* vals = reinterpret_cast<const T*>(L.ring.plane(z));
-    if (wide) {
+    if constexpr (kFloat) {
+      if (wide)
+        accumulate_float_sums(L, N, wide->sums.data(), &wide->pools, first);
+      else
+        accumulate_float_sums(L, N, vals, nullptr, first);
+    } else if (wide) {
+      const Sum* sums = wide->sums.data();
       accumulate_sums_from(
-          L, N, [wide](std::size_t i) { return wide[i]; }, first);
+          L, N, [sums](std::size_t i) { return sums[i]; }, first);
     } else {
       accumulate_sums_from(
-          L, N, [vals](std::size_t i) { return static_cast<W>(vals[i]); }, first);
+          L, N, [vals](std::size_t i) { return static_cast<Sum>(vals[i]); }, first);
     }
+  }
+
+  // Floats: rows of level-0 values (In = T) or of the finer level's sums (In = Sum), through
+  // the exactness-checked fast path and the exact fallback of float_mean.hpp.
+  template <class In>
+  void accumulate_float_sums(Level& L, Level& N, const In* in, const std::vector<Pool>* in_pools, bool first) {
+    const std::uint64_t nx = L.geom.dims[0], ny = L.geom.dims[1];
+    const std::uint64_t mx = N.geom.dims[0], my = N.geom.dims[1];
+    const bool hx = L.halve_to_next[0], hy = L.halve_to_next[1];
+    const std::uint32_t comps = comps_;
+    tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, my, 8), [&](const auto& r) {
+      std::vector<double> err(mx);  // scratch: which sums of a row were not exact
+      for (std::uint64_t yo = r.begin(); yo != r.end(); ++yo) {
+        const std::uint64_t y0 = hy ? 2 * yo : yo;
+        const std::uint64_t y1 = (hy && y0 + 1 < ny) ? y0 + 1 : y0;
+        const MeanRowInput<In, T> row0{in + y0 * nx * comps, in_pools ? &(*in_pools)[y0] : nullptr};
+        const MeanRowInput<In, T> row1{in + y1 * nx * comps, in_pools ? &(*in_pools)[y1] : nullptr};
+        FloatMeanRows<T>::accumulate(row0, row1, y1 != y0, nx, mx, hx, comps, L.pending.sums.data() + yo * mx * comps,
+                                     L.pending.pools[yo], first, err.data());
+      }
+    });
   }
 
   template <class Load>
@@ -234,20 +272,20 @@ class Cascade {
     const std::uint64_t mx = N.geom.dims[0], my = N.geom.dims[1];
     const bool hx = L.halve_to_next[0], hy = L.halve_to_next[1];
     const std::uint32_t comps = comps_;
-    W* pending = L.pending.data();
+    Sum* pending = L.pending.sums.data();
     tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, my, 8), [&](const auto& r) {
       for (std::uint64_t yo = r.begin(); yo != r.end(); ++yo) {
         const std::uint64_t y0 = hy ? 2 * yo : yo;
         const std::uint64_t yn = (hy && y0 + 1 < ny) ? 2 : 1;
         const std::size_t row0 = y0 * nx * comps, row1 = (y0 + yn - 1) * nx * comps;
-        W* out = pending + yo * mx * comps;
+        Sum* out = pending + yo * mx * comps;
         std::uint64_t xo = 0;
         if (hx && comps == 1 && yn == 2) {
           // The common interior case, summed in the same order as the general loop below:
           // ((v(x0,y0) + v(x1,y0)) + v(x0,y1)) + v(x1,y1).
           for (; 2 * xo + 1 < nx; ++xo) {
             const std::size_t i = 2 * xo;
-            const W acc = ((load(row0 + i) + load(row0 + i + 1)) + load(row1 + i)) + load(row1 + i + 1);
+            const Sum acc = ((load(row0 + i) + load(row0 + i + 1)) + load(row1 + i)) + load(row1 + i + 1);
             out[xo] = first ? acc : out[xo] + acc;
           }
         }
@@ -255,17 +293,17 @@ class Cascade {
           const std::uint64_t x0 = hx ? 2 * xo : xo;
           const std::uint64_t xn = (hx && x0 + 1 < nx) ? 2 : 1;
           for (std::uint32_t c = 0; c < comps; ++c) {
-            W acc{};
+            Sum acc{};
             bool have = false;
             for (std::uint64_t dy = 0; dy < yn; ++dy) {
               const std::size_t row = dy ? row1 : row0;
               for (std::uint64_t dx = 0; dx < xn; ++dx) {
-                const W v = load(row + (x0 + dx) * comps + c);
-                acc = have ? acc + v : v;  // starting from the first child keeps the sign of -0
+                const Sum v = load(row + (x0 + dx) * comps + c);
+                acc = have ? acc + v : v;
                 have = true;
               }
             }
-            W& o = out[xo * comps + c];
+            Sum& o = out[xo * comps + c];
             o = first ? acc : o + acc;
           }
         }
@@ -273,24 +311,30 @@ class Cascade {
     });
   }
 
-  void round_means(Level& N, std::uint64_t zn, const W* sums) {
+  void round_means(Level& N, std::uint64_t zn, const Pending& pending) {
     const Vec3u& n0 = plan_.desc.volume.dims;
     const Vec3u& f = N.geom.factors;
     const std::uint64_t mx = N.geom.dims[0], my = N.geom.dims[1];
     const std::uint64_t cz = footprint_extent(zn, f[2], n0[2]);
     T* out = reinterpret_cast<T*>(N.ring.plane(zn));
     const std::uint32_t comps = comps_;
+    const Sum* sums = pending.sums.data();
     tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, my, 8), [&](const auto& r) {
       for (std::uint64_t y = r.begin(); y != r.end(); ++y) {
         const std::uint64_t cyz = cz * footprint_extent(y, f[1], n0[1]);
-        for (std::uint64_t x = 0; x < mx; ++x) {
-          const std::uint64_t count = cyz * footprint_extent(x, f[0], n0[0]);
-          const std::size_t i = (y * mx + x) * comps;
-          if ((count & (count - 1)) == 0) {  // not std::has_single_bit: that calls libgcc's popcount here
-            const int shift = std::countr_zero(count);
-            for (std::uint32_t c = 0; c < comps; ++c) out[i + c] = round_mean_pow2<T>(sums[i + c], shift);
-          } else {
-            for (std::uint32_t c = 0; c < comps; ++c) out[i + c] = round_mean<T>(sums[i + c], count);
+        if constexpr (kFloat) {
+          const std::size_t row = y * mx * comps;
+          FloatMeanRows<T>::round(sums + row, pending.pools[y], out + row, mx, comps, cyz, f[0], n0[0]);
+        } else {
+          for (std::uint64_t x = 0; x < mx; ++x) {
+            const std::uint64_t count = cyz * footprint_extent(x, f[0], n0[0]);
+            const std::size_t i = (y * mx + x) * comps;
+            if ((count & (count - 1)) == 0) {  // not std::has_single_bit: that calls libgcc's popcount here
+              const int shift = std::countr_zero(count);
+              for (std::uint32_t c = 0; c < comps; ++c) out[i + c] = round_mean_pow2<T>(sums[i + c], shift);
+            } else {
+              for (std::uint32_t c = 0; c < comps; ++c) out[i + c] = round_mean<T>(sums[i + c], count);
+            }
           }
         }
       }
