@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "brickfmt/builder.hpp"
@@ -578,7 +579,111 @@ TEST(ExactMeanProperty, RandomFootprintsFloat64) {
                        4);
 }
 
-// ---- 4. memory: the exact pool stays inside the estimate's worst case ------------------------
+// ---- 4. the row kernel: every shape the vectorised fast path takes ---------------------------
+
+// One accumulated output row and, per output slot, the reference over the level-0 values
+// that went into it.
+template <class T>
+struct RowResult {
+  std::vector<detail::FloatSlot<T>> slots;
+  detail::SumPool<T> pool;
+  std::vector<ReferenceMean<T>> refs;
+};
+
+// A row of level-0 values: ordinary noise (the fast path), or now and then a value of any kind
+// (cancelling huge values, subnormals, specials, signed zeros: the slow path), per `wild`.
+template <class T>
+std::vector<T> kernel_row(ValueMaker<T>& make, std::size_t n, double wild) {
+  std::vector<T> r(n);
+  for (T& v : r) v = make.coin(wild) ? make.mixed(7) : make.normal(10);
+  return r;
+}
+
+// Accumulates `planes` planes of (one or two) input rows into one output row, as the cascade
+// does: the first plane sets, the others add. Inputs are level-0 values (`fine` empty) or the
+// slots of finer rows (`fine`: one RowResult per input row and plane), whose references add up.
+template <class T>
+RowResult<T> accumulate_planes(ValueMaker<T>& make, const std::vector<RowResult<T>>& fine, std::uint64_t nx,
+                               std::uint32_t comps, bool hx, bool two_rows, int planes, double wild) {
+  using Slot = detail::FloatSlot<T>;
+  const std::uint64_t mx = hx ? (nx + 1) / 2 : nx;
+  RowResult<T> res;
+  res.slots.assign(mx * comps, Slot{});
+  res.refs.assign(mx * comps, ReferenceMean<T>{});
+  std::vector<double> err(mx * comps);
+  const int rows = two_rows ? 2 : 1;
+  for (int p = 0; p < planes; ++p) {
+    std::vector<T> values[2];
+    std::vector<const ReferenceMean<T>*> in_refs[2];
+    for (int r = 0; r < rows; ++r) {
+      if (fine.empty()) values[r] = kernel_row(make, nx * comps, wild);
+      for (std::uint64_t i = 0; i < nx * comps; ++i)
+        in_refs[r].push_back(fine.empty() ? nullptr : &fine[p * rows + r].refs[i]);
+    }
+    const int r1 = two_rows ? 1 : 0;
+    if (fine.empty()) {
+      const detail::MeanRowInput<T, T> a{values[0].data(), nullptr}, b{values[r1].data(), nullptr};
+      Rows<T>::accumulate(a, b, two_rows, nx, mx, hx, comps, res.slots.data(), res.pool, p == 0, err.data());
+    } else {
+      const RowResult<T>& f0 = fine[p * rows];
+      const RowResult<T>& f1 = fine[p * rows + r1];
+      const detail::MeanRowInput<Slot, T> a{f0.slots.data(), &f0.pool}, b{f1.slots.data(), &f1.pool};
+      Rows<T>::accumulate(a, b, two_rows, nx, mx, hx, comps, res.slots.data(), res.pool, p == 0, err.data());
+    }
+    EXPECT_LE(res.pool.size(), mx * comps);
+    for (int r = 0; r < rows; ++r)
+      for (std::uint64_t x = 0; x < nx; ++x)
+        for (std::uint32_t c = 0; c < comps; ++c) {
+          ReferenceMean<T>& ref = res.refs[(hx ? x / 2 : x) * comps + c];
+          if (fine.empty())
+            ref.add(values[r][x * comps + c]);
+          else
+            ref.add(*in_refs[r][x * comps + c]);
+        }
+  }
+  return res;
+}
+
+template <class T>
+void expect_row_means(const RowResult<T>& res, const std::string& what) {
+  for (std::size_t i = 0; i < res.slots.size(); ++i) {
+    const T got = Rows<T>::round_one(res.slots[i], res.pool, res.refs[i].count());
+    const T want = res.refs[i].mean();
+    ASSERT_TRUE(same_result(got, want)) << what << " slot " << i << " count " << res.refs[i].count() << ": got " << got
+                                        << " want " << want;
+  }
+}
+
+// Components 1–4 (the vectorised kernels) and 5 (the general loop); x halved or not; one or
+// two child rows; odd, even, one-voxel and one-pair rows; one to three planes; level-0 values
+// and, a level up, the slots (and pools) of finer rows; ordinary rows and rows with extremes.
+TYPED_TEST(ExactFloatSumTyped, RowKernelOfEveryShapeMatchesTheReference) {
+  using T = TypeParam;
+  ValueMaker<T> make(29);
+  std::uint64_t shapes = 0;
+  for (std::uint32_t comps = 1; comps <= 5; ++comps)
+    for (const bool hx : {true, false})
+      for (const bool two_rows : {true, false})
+        for (const std::uint64_t nx : {1, 2, 3, 8, 37})
+          for (const int planes : {1, 2, 3})
+            for (const double wild : {0.0, 0.05, 0.5}) {
+              const std::string what = "comps " + std::to_string(comps) + " hx " + std::to_string(hx) + " rows " +
+                                       std::to_string(two_rows ? 2 : 1) + " nx " + std::to_string(nx) + " planes " +
+                                       std::to_string(planes) + " wild " + std::to_string(wild);
+              // Level 0 → 1, and each of the planes × rows inputs of level 1 → 2 from its own rows.
+              std::vector<RowResult<T>> fine;
+              const std::uint64_t nx0 = hx ? 2 * nx - (nx % 2) : nx;  // level-0 row giving nx slots
+              for (int i = 0; i < planes * (two_rows ? 2 : 1); ++i) {
+                fine.push_back(accumulate_planes<T>(make, {}, nx0, comps, hx, two_rows, planes, wild));
+                expect_row_means(fine.back(), what + " (level 0)");
+              }
+              expect_row_means(accumulate_planes<T>(make, fine, nx, comps, hx, two_rows, planes, wild), what);
+              ++shapes;
+            }
+  EXPECT_EQ(shapes, 5u * 2 * 2 * 5 * 3 * 3);
+}
+
+// ---- 5. memory: the exact pool stays inside the estimate's worst case ------------------------
 
 // Every footprint of a row needs the exact accumulator: the row's pool holds at most one
 // entry per slot, in the one reservation build_plan.cpp counts.
@@ -591,7 +696,7 @@ TEST(ExactMeanRows, PoolStaysWithinOneEntryPerSlot) {
   }
   std::vector<double> out(mx);
   detail::SumPool<float> pool;
-  std::vector<double> err(mx);
+  std::vector<double> err(mx);  // one component
   const detail::MeanRowInput<float, float> a{row0.data(), nullptr}, b{row1.data(), nullptr};
   for (int plane = 0; plane < 2; ++plane) {
     Rows<float>::accumulate(a, b, true, nx, mx, true, 1, out.data(), pool, plane == 0, err.data());

@@ -175,7 +175,9 @@ std::uint64_t estimate_build_memory(const VolumeDesc& volume, const BuildOptions
     if (k + 1 < levels.size() && o.filter == DownsampleFilter::kMean) {
       const std::uint64_t mx = levels[k + 1].dims[0], my = levels[k + 1].dims[1];
       bytes += mx * my * volume.components * mean_sum_bytes(volume.type);
-      if (voxel_type_is_float(volume.type)) bytes += my * 32 + threads * mx * 8;  // row pools; a row of flags per task
+      if (voxel_type_is_float(volume.type)) {
+        bytes += my * 32 + threads * mx * volume.components * 8;  // row pools; a row of flags per task
+      }
     }
     bytes += bins * volume.components * 8;  // the level's histogram
     records += product(lv.brick_grid);

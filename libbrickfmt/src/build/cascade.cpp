@@ -254,7 +254,7 @@ class Cascade {
     const bool hx = L.halve_to_next[0], hy = L.halve_to_next[1];
     const std::uint32_t comps = comps_;
     tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, my, 8), [&](const auto& r) {
-      std::vector<double> err(mx);  // scratch: which sums of a row were not exact
+      std::vector<double> err(mx * comps);  // scratch: which sums of a row were not exact
       for (std::uint64_t yo = r.begin(); yo != r.end(); ++yo) {
         const std::uint64_t y0 = hy ? 2 * yo : yo;
         const std::uint64_t y1 = (hy && y0 + 1 < ny) ? y0 + 1 : y0;

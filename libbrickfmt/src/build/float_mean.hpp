@@ -219,27 +219,35 @@ class FloatMeanRows {
 
   // out (one row of the next level's pending plane, mx·comps slots) = (first) or += the x/y
   // sums of input rows in0 and in1 (in1 is the second child row; pass in0 again when the
-  // output row has a single child row). nx: input voxels per row. err: mx doubles of scratch.
+  // output row has a single child row). nx: input voxels per row. err: mx·comps doubles of
+  // scratch.
   template <class In>
   static void accumulate(MeanRowInput<In, T> in0, MeanRowInput<In, T> in1, bool two_rows, std::uint64_t nx,
                          std::uint64_t mx, bool hx, std::uint32_t comps, Slot* out, Pool& pool, bool first,
                          double* err) {
     if (first) pool.clear();
     std::uint64_t xo = 0;
-    if (hx && comps == 1 && two_rows) {
-      const std::uint64_t pairs = nx / 2;
-      if (first)
-        add_quads<true>(in0.values, in1.values, out, err, pairs);
-      else
-        add_quads<false>(in0.values, in1.values, out, err, pairs);
-      if (any_inexact(err, pairs)) {
-        for (std::uint64_t i = 0; i < pairs; ++i) {
+    if (comps <= 4) {
+      // Every output voxel with its full set of children in x goes through the vectorised
+      // kernel; only the last one of an odd row is left to the loop below.
+      const std::uint64_t groups = hx ? nx / 2 : mx;
+      add_children(in0.values, in1.values, out, err, groups, comps, hx, two_rows, first);
+      const std::uint64_t n = groups * comps;
+      if (any_inexact(err, n)) {
+        for (std::uint64_t i = 0; i < n; ++i) {
           if (err[i] == 0) continue;
-          const ChildIndices ch{{2 * i, 2 * i + 1, 2 * i, 2 * i + 1}, {false, false, true, true}, 4};
-          combine_slow(in0, in1, ch, out[i], pool, first, mx);
+          const std::size_t a = hx ? (i / comps) * 2 * comps + i % comps : i;
+          ChildIndices ch{};
+          for (int r = 0; r < (two_rows ? 2 : 1); ++r) {
+            for (int dx = 0; dx < (hx ? 2 : 1); ++dx) {
+              ch.index[ch.count] = a + dx * comps;
+              ch.second_row[ch.count++] = r == 1;
+            }
+          }
+          combine_slow(in0, in1, ch, out[i], pool, first, mx * comps);
         }
       }
-      xo = pairs;
+      xo = groups;
     }
     for (; xo < mx; ++xo) {
       const std::uint64_t x0 = hx ? 2 * xo : xo;
@@ -371,31 +379,81 @@ class FloatMeanRows {
     out = acc.finish(pool, reuse);
   }
 
-  // The common case (x halved, one component, two child rows): out[i] = (or +=) the sum of
-  // the four children of pairs i, each addition checked; err[i] = 0 when all were exact, else
-  // out[i] keeps its value for the slow path. Vectorised by GCC (no branches, no bools).
-  template <bool kFirst, class In>
-  static void add_quads(const In* __restrict r0, const In* __restrict r1, Slot* __restrict out, double* __restrict err,
-                        std::uint64_t n) {
-    for (std::uint64_t i = 0; i < n; ++i) {
-      FastSum<T> acc(load(r0, 2 * i));
-      if constexpr (std::is_same_v<In, DoubleDouble>)
-        acc.add(load(r0, 2 * i + 1));
-      else
-        acc.add_to_single(load(r0, 2 * i + 1));
-      acc.add(load(r1, 2 * i));
-      acc.add(load(r1, 2 * i + 1));
-      if constexpr (!kFirst) {
-        const Slot old = out[i];
-        FastSum<T> total(old);
-        total.add(acc.slot());
-        total.err += acc.err;
-        acc = total;
-        out[i] = pick(acc.err == 0, acc.slot(), old);
-      } else {
-        out[i] = acc.slot();
+  // The kernel: out[i] = (or +=) the sum of the children of output slot i, each addition
+  // checked; err[i] = 0 when all were exact, else out[i] keeps its value for the slow path.
+  // With x halved, slot i = group · C + c has the children a and a + C of each child row,
+  // a = 2 · group · C + c (one instantiation per component count C); without, just a = i.
+  // Vectorised by GCC: no branches, no bools.
+  template <class In>
+  static void add_children(const In* r0, const In* r1, Slot* out, double* err, std::uint64_t groups,
+                           std::uint32_t comps, bool hx, bool two_rows, bool first) {
+    if (!hx) {  // one child per row and slot, whatever C
+      if (two_rows)
+        return first ? add_children_of<true, 1, false, true>(r0, r1, out, err, groups * comps)
+                     : add_children_of<false, 1, false, true>(r0, r1, out, err, groups * comps);
+      return first ? add_children_of<true, 1, false, false>(r0, r1, out, err, groups * comps)
+                   : add_children_of<false, 1, false, false>(r0, r1, out, err, groups * comps);
+    }
+    if (two_rows) return add_pairs<true>(r0, r1, out, err, groups, comps, first);
+    return add_pairs<false>(r0, r1, out, err, groups, comps, first);
+  }
+  template <bool kTwoRows, class In>
+  static void add_pairs(const In* r0, const In* r1, Slot* out, double* err, std::uint64_t groups, std::uint32_t comps,
+                        bool first) {
+    switch (comps * 2 + (first ? 1 : 0)) {
+      case 2:
+        return add_children_of<false, 1, true, kTwoRows>(r0, r1, out, err, groups);
+      case 3:
+        return add_children_of<true, 1, true, kTwoRows>(r0, r1, out, err, groups);
+      case 4:
+        return add_children_of<false, 2, true, kTwoRows>(r0, r1, out, err, groups);
+      case 5:
+        return add_children_of<true, 2, true, kTwoRows>(r0, r1, out, err, groups);
+      case 6:
+        return add_children_of<false, 3, true, kTwoRows>(r0, r1, out, err, groups);
+      case 7:
+        return add_children_of<true, 3, true, kTwoRows>(r0, r1, out, err, groups);
+      case 8:
+        return add_children_of<false, 4, true, kTwoRows>(r0, r1, out, err, groups);
+      default:
+        return add_children_of<true, 4, true, kTwoRows>(r0, r1, out, err, groups);
+    }
+  }
+  template <bool kFirst, std::uint32_t C, bool kPairX, bool kTwoRows, class In>
+  static void add_children_of(const In* __restrict r0, const In* __restrict r1, Slot* __restrict out,
+                              double* __restrict err, std::uint64_t groups) {
+    for (std::uint64_t g = 0; g < groups; ++g) {
+      for (std::uint32_t c = 0; c < C; ++c) {
+        const std::size_t i = g * C + c, a = (kPairX ? 2 : 1) * g * C + c;
+        FastSum<T> acc(load(r0, a));
+        // The second operand may use add_to_single (lo still 0) when the first was a value.
+        auto second = [&](const In& v) {
+          if constexpr (std::is_same_v<In, DoubleDouble>)
+            acc.add(v);
+          else
+            acc.add_to_single(v);
+        };
+        if constexpr (kPairX) {
+          second(load(r0, a + C));
+          if constexpr (kTwoRows) {
+            acc.add(load(r1, a));
+            acc.add(load(r1, a + C));
+          }
+        } else if constexpr (kTwoRows) {
+          second(load(r1, a));
+        }
+        if constexpr (!kFirst) {
+          const Slot old = out[i];
+          FastSum<T> total(old);
+          total.add(acc.slot());
+          total.err += acc.err;
+          acc = total;
+          out[i] = pick(acc.err == 0, acc.slot(), old);
+        } else {
+          out[i] = acc.slot();
+        }
+        err[i] = acc.err;
       }
-      err[i] = acc.err;
     }
   }
 
