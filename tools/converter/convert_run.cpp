@@ -26,11 +26,8 @@ brickfmt::Status with_flag_hint(const brickfmt::Status& s) {
 brickfmt::Metadata converter_metadata(const ConvertCommand& c, std::size_t withheld) {
   brickfmt::Metadata m = {{"converter", std::string("brick-convert ") + brickfmt::library_version()},
                           {"converter_settings", c.settings}};
-  if (!c.keep_phi && withheld > 0) {
-    m.emplace_back("withheld_metadata",
-                   std::to_string(withheld) +
-                       " source field(s) that may identify a patient (convert with --keep-phi to keep them)");
-  }
+  // The file records only the count (spec §12); the explanation is for the person at the terminal.
+  if (!c.keep_phi) m.emplace_back("withheld_metadata", std::to_string(withheld));
   return m;
 }
 
@@ -44,7 +41,8 @@ void print_plan(const ConvertCommand& c, const VolumeInput& importer, const bric
                format_bytes(brickfmt::estimate_build_memory(desc, resolved)).c_str());
 }
 
-void print_report(const ConvertCommand& c, const brickfmt::BuildReport& r, const std::vector<std::string>& warnings) {
+void print_report(const ConvertCommand& c, const brickfmt::BuildReport& r, const std::vector<std::string>& warnings,
+                  std::size_t withheld) {
   const double ratio = r.file_bytes ? double(r.input_bytes) / double(r.file_bytes) : 0.0;
   const double mb_per_s = r.seconds > 0 ? double(r.input_bytes) / 1e6 / r.seconds : 0.0;
   if (c.json) {
@@ -63,6 +61,7 @@ void print_report(const ConvertCommand& c, const brickfmt::BuildReport& r, const
     j["staged_in_memory_bytes"] = r.staged_in_memory;
     j["spilled_bytes"] = r.spilled_bytes;
     j["warnings"] = warnings;
+    j["withheld_metadata"] = c.keep_phi ? nlohmann::json(nullptr) : nlohmann::json(withheld);
     std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   } else if (!c.quiet) {
     std::fprintf(stderr,
@@ -88,6 +87,11 @@ int run_convert(const ConvertCommand& c) {
 
   brickfmt::BuildOptions options = c.build;
   options.extra_metadata = converter_metadata(c, filtered.withheld());
+  if (!c.keep_phi && filtered.withheld() > 0 && !c.quiet && !c.json)
+    std::fprintf(stderr,
+                 "brick-convert: withheld %zu source field(s) that may identify a patient (convert with --keep-phi to "
+                 "keep them)\n",
+                 filtered.withheld());
   auto resolved = brickfmt::resolve_build_options(desc, options);
   if (!resolved) return fail(resolved.status());
 
@@ -111,7 +115,7 @@ int run_convert(const ConvertCommand& c) {
     }
     return fail(with_flag_hint(report.status()));
   }
-  print_report(c, *report, warnings);
+  print_report(c, *report, warnings, filtered.withheld());
   return kExitOk;
 }
 
