@@ -7,7 +7,8 @@ Makes the volumes of issue 12 — float32 2x2x2 footprints holding a large +/- p
 with brick-inspect, and compares each coarse voxel with the exact mean of its level-0
 footprint computed here with Python's fractions (no floating-point summation anywhere), then
 rounded to float32/float64 by integer arithmetic. Prints voxels, wrong voxels and the largest
-error in ulps per level.
+error in ulps per level, then what brick-inspect --check-levels (its own implementation of the
+definition) says of the same file.
 
   bench/exact_mean_errors.py BUILD_DIR [--scale N]
 """
@@ -124,6 +125,11 @@ def check(build, name, type_, dims, values, work):
                 wrong += 1
                 worst = max(worst, abs(key(have_bits, width) - key(want_bits, width)))
         print('| %d | %dx%dx%d | %d | %d | %d |' % (k, fx, fy, fz, dx * dy * dz, wrong, worst))
+    # brick-inspect --check-levels implements the same definition on its own: it must agree.
+    chk = subprocess.run([inspect, brick, '--check-levels', '--json'], capture_output=True, env=env)
+    res = json.loads(chk.stdout) if chk.stdout else {}
+    print('brick-inspect --check-levels: exit %d, ok %s, %s voxels checked, %d problem line(s)' %
+          (chk.returncode, res.get('ok'), res.get('voxels_checked'), len(res.get('problems', []))))
 
 
 def main():

@@ -683,6 +683,30 @@ TYPED_TEST(ExactFloatSumTyped, RowKernelOfEveryShapeMatchesTheReference) {
   EXPECT_EQ(shapes, 5u * 2 * 2 * 5 * 3 * 3);
 }
 
+// The property test over millions of footprints: rows of random shape (components 1–4, x
+// halved or not, one or two child rows, any length, one or two planes) and random content
+// (from pure noise to every value extreme), each footprint's mean against the reference.
+// About 2 million footprints (a few seconds); BRICKFMT_EXACT_MEAN_SCALE=N for N times as many.
+TYPED_TEST(ExactFloatSumTyped, MillionsOfRandomFootprintsThroughTheRowKernel) {
+  using T = TypeParam;
+  ValueMaker<T> make(31);
+  const std::uint64_t want = 1000000 * property_scale();  // per type: 2 million for both
+  std::uint64_t footprints = 0, rows = 0;
+  const double wilds[] = {0.0, 0.01, 0.1, 0.5, 1.0};
+  while (footprints < want) {
+    const std::uint32_t comps = 1 + make.pick(4);
+    const bool hx = make.coin(0.8), two_rows = make.coin(0.8);
+    const std::uint64_t nx = 1 + make.pick(make.coin(0.9) ? 256 : 8);
+    const int planes = make.coin(0.8) ? 2 : 1;
+    const RowResult<T> res = accumulate_planes<T>(make, {}, nx, comps, hx, two_rows, planes, wilds[make.pick(5)]);
+    expect_row_means(res, "row " + std::to_string(rows));
+    if (::testing::Test::HasFatalFailure()) return;
+    footprints += res.slots.size();
+    ++rows;
+  }
+  ::testing::Test::RecordProperty("footprints", std::to_string(footprints));
+}
+
 // ---- 5. memory: the exact pool stays inside the estimate's worst case ------------------------
 
 // Every footprint of a row needs the exact accumulator: the row's pool holds at most one
