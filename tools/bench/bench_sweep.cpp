@@ -124,8 +124,8 @@ namespace {
 // The lossy variants of a setting: zfp at an absolute accuracy, or quantisation then its lossless codec.
 Setting with_zfp(Setting s, double accuracy, const std::string& relative) {
   s.lossy = true;
-  s.options.chain = brickfmt::make_codec_chain(brickfmt::CodecSpec{brickfmt::CodecId::kZfp, 0, accuracy},
-                                               s.options.chain.shuffle());
+  s.options.chain =
+      brickfmt::make_codec_chain(brickfmt::CodecSpec{brickfmt::CodecId::kZfp, 0, accuracy}, s.options.chain.shuffle());
   char acc[32];
   std::snprintf(acc, sizeof acc, "%.3g", accuracy);
   s.name = "b" + std::to_string(s.options.brick_inner[0]) + " g" + std::to_string(s.options.ghost) +

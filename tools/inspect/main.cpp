@@ -77,8 +77,8 @@ int run_verify(const InspectRequest& q, const brickfmt::Reader& r) {
 
 void print_check_levels(const InspectRequest& q, const char* filter, const CheckLevelsResult& res) {
   if (res.not_applicable) return;
-  std::printf("%s: %s: %llu coarse voxels recomputed from level 0 by the %s definition; %llu differ\n",
-              q.path.c_str(), res.problems.empty() ? "OK" : "MISMATCH", (unsigned long long)res.voxels_checked, filter,
+  std::printf("%s: %s: %llu coarse voxels recomputed from level 0 by the %s definition; %llu differ\n", q.path.c_str(),
+              res.problems.empty() ? "OK" : "MISMATCH", (unsigned long long)res.voxels_checked, filter,
               (unsigned long long)res.problems.size());
   if (res.within_lossy_bound_voxels)
     std::printf("%s: lossy file: %llu coarse voxels differ from the definition within the recorded error bounds\n",
