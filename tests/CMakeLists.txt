@@ -28,6 +28,10 @@ target_link_libraries(brickfmt_tests PRIVATE PkgConfig::NETCDF hdf5::hdf5 OpenIm
 # The DICOM tests write their series with GDCM, and check brick-convert's privacy filter on them.
 find_package(GDCM REQUIRED)
 target_link_libraries(brickfmt_tests PRIVATE gdcmMSFF gdcmDSED gdcmCommon)
+# The exact-mean reference (support/exact_mean_reference.hpp): GMP rationals, MPFR's rounding;
+# the spec reader's float means and the round-trip reference use it.
+pkg_check_modules(GMP_MPFR REQUIRED IMPORTED_TARGET gmpxx mpfr)
+target_link_libraries(brickfmt_tests PRIVATE PkgConfig::GMP_MPFR)
 # The renderer tests render through brick-view's library; the converter's parse step and
 # privacy filter come from brick-convert's.
 target_link_libraries(brickfmt_tests PRIVATE brick_render brick_bench_core brick_convert_core)
@@ -39,6 +43,9 @@ gtest_discover_tests(brickfmt_tests DISCOVERY_TIMEOUT 60)
 file(GLOB BRICKFMT_INTERNAL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cpp)
 add_executable(brickfmt_internal_tests ${BRICKFMT_INTERNAL_TESTS})
 target_link_libraries(brickfmt_internal_tests PRIVATE brickfmt_internal GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
+# Exact float means (internal/exact_mean_test.cpp): the cascade's kernels and brick-inspect
+# --check-levels' own exact mean, both against the GMP/MPFR reference.
+target_link_libraries(brickfmt_internal_tests PRIVATE PkgConfig::GMP_MPFR brick_inspect_exact_mean)
 target_include_directories(brickfmt_internal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_options(brickfmt_internal_tests PRIVATE ${BRICKFMT_WARNINGS})
 # The golden files (tests/golden, internal/golden_test.cpp: damaged copies re-checksummed

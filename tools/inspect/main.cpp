@@ -77,12 +77,9 @@ int run_verify(const InspectRequest& q, const brickfmt::Reader& r) {
 
 void print_check_levels(const InspectRequest& q, const char* filter, const CheckLevelsResult& res) {
   if (res.not_applicable) return;
-  const std::string inexact = res.inexact_float_voxels ? " (" + std::to_string(res.inexact_float_voxels) +
-                                                             " float voxels one ulp off the long-double reference)"
-                                                       : "";
-  std::printf("%s: %s: %llu coarse voxels recomputed from level 0 by the %s definition; %llu differ%s\n",
-              q.path.c_str(), res.problems.empty() ? "OK" : "MISMATCH", (unsigned long long)res.voxels_checked, filter,
-              (unsigned long long)res.problems.size(), inexact.c_str());
+  std::printf("%s: %s: %llu coarse voxels recomputed from level 0 by the %s definition; %llu differ\n", q.path.c_str(),
+              res.problems.empty() ? "OK" : "MISMATCH", (unsigned long long)res.voxels_checked, filter,
+              (unsigned long long)res.problems.size());
   if (res.within_lossy_bound_voxels)
     std::printf("%s: lossy file: %llu coarse voxels differ from the definition within the recorded error bounds\n",
                 q.path.c_str(), (unsigned long long)res.within_lossy_bound_voxels);
@@ -96,7 +93,6 @@ int run_check_levels(const InspectRequest& q, const brickfmt::Reader& r) {
                 {"ok", res.problems.empty()},
                 {"filter", filter},
                 {"voxels_checked", res.voxels_checked},
-                {"inexact_float_voxels", res.inexact_float_voxels},
                 {"within_lossy_bound_voxels", res.within_lossy_bound_voxels},
                 {"problems", res.problems}});
   } else {

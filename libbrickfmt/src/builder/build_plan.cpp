@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "builder/float_mean.hpp"
 #include "builder/wide_sum.hpp"
 #include "codec/codec.hpp"
 #include "format/scalar_traits.hpp"
@@ -13,8 +14,17 @@ namespace brickfmt {
 namespace detail {
 namespace {
 
-std::size_t wide_size(VoxelType t) {
-  return dispatch_voxel_type(t, [](auto v) { return sizeof(Wide<decltype(v)>); });
+// Bytes per voxel and component of a pending plane of mean sums (cascade.cpp): the sum, and
+// for floats the worst case of the exact pool, one entry per sum (float_mean.hpp) — reached
+// only by data whose every footprint sum needs the exact accumulator, but then reached.
+std::size_t mean_sum_bytes(VoxelType t) {
+  return dispatch_voxel_type(t, [](auto v) -> std::size_t {
+    using T = decltype(v);
+    if constexpr (std::is_floating_point_v<T>)
+      return sizeof(FloatSlot<T>) + sizeof(ExactSum<T>);
+    else
+      return sizeof(Wide<T>);
+  });
 }
 
 // Allowance for what is not counted buffer by buffer: the output write buffer,
@@ -74,7 +84,11 @@ std::uint64_t estimate_resolved_memory(const VolumeDesc& volume, const BuildOpti
       bytes += (lv.dims[1] * g[0] + 16 * g[0] * g[1]) * volume.components * 2 * voxel_type_size(volume.type);
     }
     if (k + 1 < levels.size() && o.downsample == DownsampleFilter::kMean) {
-      bytes += levels[k + 1].dims[0] * levels[k + 1].dims[1] * volume.components * wide_size(volume.type);
+      const std::uint64_t mx = levels[k + 1].dims[0], my = levels[k + 1].dims[1];
+      bytes += mx * my * volume.components * mean_sum_bytes(volume.type);
+      if (voxel_type_is_float(volume.type)) {
+        bytes += my * 32 + o.threads * mx * volume.components * 8;  // row pools; a row of flags per task
+      }
     }
     bytes += bins * volume.components * 8;  // the level's histogram
     records += product(lv.brick_grid);
