@@ -80,7 +80,9 @@ endif()
 if(BRICKFMT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
-if(BRICKFMT_BUILD_PYTHON)
+# The module needs the tools' importers (convert from a path), and a python3 not built with a
+# sanitizer cannot load a ThreadSanitizer or libFuzzer build of it.
+if(BRICKFMT_BUILD_PYTHON AND BRICKFMT_BUILD_TOOLS AND NOT BRICKFMT_TSAN AND NOT BRICKFMT_FUZZ)
   add_subdirectory(python)
 endif()
 

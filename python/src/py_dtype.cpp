@@ -2,35 +2,14 @@
 
 #include <cstdint>
 
+#include "brickfmt/voxel_dispatch.hpp"
+
 namespace py = pybind11;
 
 namespace brickpy {
 
 py::dtype dtype_of(brickfmt::VoxelType t) {
-  using brickfmt::VoxelType;
-  switch (t) {
-    case VoxelType::kU8:
-      return py::dtype::of<std::uint8_t>();
-    case VoxelType::kI8:
-      return py::dtype::of<std::int8_t>();
-    case VoxelType::kU16:
-      return py::dtype::of<std::uint16_t>();
-    case VoxelType::kI16:
-      return py::dtype::of<std::int16_t>();
-    case VoxelType::kU32:
-      return py::dtype::of<std::uint32_t>();
-    case VoxelType::kI32:
-      return py::dtype::of<std::int32_t>();
-    case VoxelType::kU64:
-      return py::dtype::of<std::uint64_t>();
-    case VoxelType::kI64:
-      return py::dtype::of<std::int64_t>();
-    case VoxelType::kF32:
-      return py::dtype::of<float>();
-    case VoxelType::kF64:
-      return py::dtype::of<double>();
-  }
-  throw std::invalid_argument("unknown voxel type");
+  return brickfmt::visit_voxel_type(t, [](auto tag) { return py::dtype::of<decltype(tag)>(); });
 }
 
 std::optional<brickfmt::VoxelType> voxel_type_of(const py::dtype& d, bool* swapped) {

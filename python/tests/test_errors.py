@@ -60,7 +60,7 @@ def test_damaged_files(good, tmp_path):
         brickfmt.open(damaged(path, tmp_path, "short.brick", lambda b: b.__delitem__(slice(len(b) - 100, None))))
     with pytest.raises(brickfmt.CorruptError, match="superblock checksum"):
         brickfmt.open(damaged(path, tmp_path, "sb.brick", lambda b: b.__setitem__(20, b[20] ^ 1)))
-    with pytest.raises(brickfmt.UnsupportedError, match="format version 2"):
+    with pytest.raises(brickfmt.UnsupportedError, match="unsupported version 2"):
         brickfmt.open(damaged(path, tmp_path, "v2.brick", lambda b: b.__setitem__(8, 2)))
     # A payload byte of one brick: opening works, reading that brick names it and its offset.
     f = brickfmt.open(path)

@@ -9,6 +9,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "brickfmt/voxel_dispatch.hpp"
 #include "inspect_actions.hpp"
 #include "inspect_exact_mean.hpp"
 
@@ -246,29 +247,7 @@ CheckLevelsResult check_levels(const Reader& r) {
     res.not_applicable = true;
     return res;
   }
-  switch (r.description().volume.type) {
-    case VoxelType::kU8:
-      return check_typed<std::uint8_t>(r);
-    case VoxelType::kI8:
-      return check_typed<std::int8_t>(r);
-    case VoxelType::kU16:
-      return check_typed<std::uint16_t>(r);
-    case VoxelType::kI16:
-      return check_typed<std::int16_t>(r);
-    case VoxelType::kU32:
-      return check_typed<std::uint32_t>(r);
-    case VoxelType::kI32:
-      return check_typed<std::int32_t>(r);
-    case VoxelType::kU64:
-      return check_typed<std::uint64_t>(r);
-    case VoxelType::kI64:
-      return check_typed<std::int64_t>(r);
-    case VoxelType::kF32:
-      return check_typed<float>(r);
-    case VoxelType::kF64:
-      return check_typed<double>(r);
-  }
-  return {};
+  return visit_voxel_type(r.description().volume.type, [&](auto tag) { return check_typed<decltype(tag)>(r); });
 }
 
 }  // namespace brickinspect

@@ -74,7 +74,7 @@ class BRICKFMT_API LevelSelector {
   std::size_t select(double footprint) const;
   // The smallest footprint at which level k is acceptable (0 for level 0).
   double threshold(std::size_t k) const {
-    if (k >= thresholds_.size()) detail::fail_precondition("LevelSelector::threshold: level index outside the file");
+    if (k >= thresholds_.size()) fail_precondition("LevelSelector::threshold: level index outside the file");
     return thresholds_[k];
   }
   std::size_t level_count() const { return thresholds_.size(); }

@@ -43,7 +43,7 @@ class BRICKFMT_API RebrickedView {
   std::size_t level_count() const;
   // The level with the small brick grid.
   const LevelGeometry& level(std::size_t k) const {
-    if (k >= levels_.size()) detail::fail_precondition("RebrickedView::level: level index outside the file");
+    if (k >= levels_.size()) fail_precondition("RebrickedView::level: level index outside the file");
     return levels_[k];
   }
   Vec3u brick_dims(std::size_t k, const Vec3u& pos, bool with_ghosts) const;

@@ -34,11 +34,9 @@ enum class ErrorCode : std::uint8_t {
 
 BRICKFMT_API const char* error_code_name(ErrorCode code);
 
-class Status;
-namespace detail {
-// Prints "brickfmt: <what>" and aborts: a caller broke a documented precondition.
+// Prints "brickfmt: <what>" and aborts: a caller broke a documented precondition. Public
+// (and exported) only because the inline members of public classes call it.
 [[noreturn]] BRICKFMT_API void fail_precondition(const std::string& what);
-}  // namespace detail
 
 class [[nodiscard]] Status {
  public:
@@ -72,7 +70,7 @@ inline Status internal_error(std::string m) { return {ErrorCode::kInternal, std:
 
 // A value or the error that prevented it; never both, never neither. A Result
 // made from an OK Status (which has no value to give) holds kInternal instead.
-// value(), * and -> on an error stop the program (detail::fail_precondition):
+// value(), * and -> on an error stop the program (fail_precondition):
 // test is_ok() first.
 template <class T>
 class [[nodiscard]] Result {
@@ -95,11 +93,11 @@ class [[nodiscard]] Result {
 
  private:
   T& checked() {
-    if (!value_) detail::fail_precondition("value() of a Result that holds an error: " + status_.message());
+    if (!value_) fail_precondition("value() of a Result that holds an error: " + status_.message());
     return *value_;
   }
   const T& checked() const {
-    if (!value_) detail::fail_precondition("value() of a Result that holds an error: " + status_.message());
+    if (!value_) fail_precondition("value() of a Result that holds an error: " + status_.message());
     return *value_;
   }
   std::optional<T> value_;

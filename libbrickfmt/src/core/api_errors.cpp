@@ -6,13 +6,17 @@
 #include <new>
 #include <stdexcept>
 
-namespace brickfmt::detail {
+namespace brickfmt {
 
 void fail_precondition(const std::string& what) {
   std::fprintf(stderr, "brickfmt: %s\n", what.c_str());
   std::fflush(stderr);
   std::abort();
 }
+
+}  // namespace brickfmt
+
+namespace brickfmt::detail {
 
 Status status_from_exception(const char* where) noexcept {
   ErrorCode code = ErrorCode::kInternal;

@@ -318,7 +318,7 @@ Status read_box_guarded(const Bricks& src, std::size_t k, const StridedBox& box,
   try {
     return read_box_from(src, k, box, out, options);
   } catch (const std::bad_alloc&) {
-    return out_of_memory("reading a box of level " + std::to_string(k) + ": no memory for a decoded brick");
+    return out_of_memory("reading a box of level " + std::to_string(k) + ": out of memory for a decoded brick");
   } catch (const std::exception& e) {
     return internal_error(std::string("reading a box of level ") + std::to_string(k) + ": " + e.what());
   }
