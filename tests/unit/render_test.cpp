@@ -9,6 +9,7 @@
 #include <fstream>
 #include <limits>
 #include <random>
+#include <utility>
 
 #include "brickfmt/builder.hpp"
 #include "image_io.hpp"
@@ -374,6 +375,21 @@ TEST(TransferFunction, FilesPresetsAndConservativeRanges) {
   EXPECT_EQ(tf->max_alpha(0, 1000), 0.f);  // air to soft tissue: empty for bone
   EXPECT_EQ(tf->max_alpha(std::nan(""), std::nan("")), 0.f);
   EXPECT_FALSE(TransferFunction::create(*tf_preset("grey"), 0, std::numeric_limits<double>::infinity(), 1, 0).is_ok());
+  // Ranges the table cannot divide: wider than DBL_MAX (hi − lo overflows) or of width 0 in
+  // double (|lo| ≥ 2^53). Every value, ±Inf included, takes the colour of lo.
+  const auto spec = parse_tf_text("0 0.25 0.5 1 0.5\n1 1 0 0 1\n", "two");
+  ASSERT_TRUE(spec.is_ok());
+  const double dmax = std::numeric_limits<double>::max();
+  for (const auto& [lo, hi] : {std::pair{-dmax, dmax}, std::pair{-1e300, dmax}, std::pair{0x1p60, 0x1p60}}) {
+    auto one = TransferFunction::create(*spec, lo, hi, 1, 0);
+    ASSERT_TRUE(one.is_ok()) << lo << ".." << hi;
+    for (float v : {0.f, 1e30f, std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()}) {
+      const auto c = one->lookup(v);
+      EXPECT_EQ(c[0], 0.25f) << lo << ".." << hi << " at " << v;
+      EXPECT_EQ(c[3], 0.5f) << lo << ".." << hi << " at " << v;
+    }
+    EXPECT_EQ(one->max_alpha(-dmax, dmax), 0.5f);
+  }
 }
 
 TEST(ImageCompare, PsnrOfKnownDifferences) {

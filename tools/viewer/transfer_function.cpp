@@ -128,13 +128,17 @@ Result<TransferFunction> TransferFunction::create(const TfSpec& spec, double lo,
   tf.lo_ = lo;
   tf.hi_ = hi > lo ? hi : lo + 1;
   tf.scale_ = (kEntries - 1) / (tf.hi_ - tf.lo_);
-  if (!std::isfinite(tf.scale_)) tf.scale_ = 0;  // lo + 1 == lo (|lo| ≥ 2^53): one colour for all
+  // lo + 1 == lo (|lo| ≥ 2^53), or hi − lo overflows (a range wider than DBL_MAX): one colour for all.
+  if (!std::isfinite(tf.scale_)) tf.scale_ = 0;
   tf.table_.resize(kEntries);
   const auto& pts = spec.points;
   for (int i = 0; i < kEntries; ++i) {
     const double stored = tf.lo_ + (tf.hi_ - tf.lo_) * i / (kEntries - 1);
-    const double x =
+    double x =
         spec.domain == TfDomain::kNormalized ? (stored - tf.lo_) / (tf.hi_ - tf.lo_) : stored * slope + intercept;
+    // One colour for all (a range of width 0 in double, or wider than DBL_MAX): that of lo.
+    // Without this, x is NaN (0 / 0, Inf / Inf) and no control point brackets it.
+    if (tf.scale_ == 0) x = spec.domain == TfDomain::kNormalized ? 0 : tf.lo_ * slope + intercept;
     std::array<float, 4> c{};
     if (x <= pts.front().x) {
       c = pts.front().rgba;

@@ -80,13 +80,17 @@ export class TransferFunction {
     this.lo = lo;
     this.hi = hi > lo ? hi : lo + 1;
     this.scale = (TF_ENTRIES - 1) / (this.hi - this.lo);
-    if (!Number.isFinite(this.scale)) this.scale = 0; // lo + 1 == lo: one colour for all
+    // lo + 1 == lo (|lo| ≥ 2^53), or hi − lo overflows (a range wider than DBL_MAX): one colour for all.
+    if (!Number.isFinite(this.scale)) this.scale = 0;
     const pts = spec.points;
     // RGBA per entry, float32 like brick-view's table: the texture the shader reads.
     this.table = new Float32Array(TF_ENTRIES * 4);
     for (let i = 0; i < TF_ENTRIES; i++) {
       const stored = this.lo + ((this.hi - this.lo) * i) / (TF_ENTRIES - 1);
-      const x = spec.domain === 'normalized' ? (stored - this.lo) / (this.hi - this.lo) : stored * slope + intercept;
+      let x = spec.domain === 'normalized' ? (stored - this.lo) / (this.hi - this.lo) : stored * slope + intercept;
+      // One colour for all (a range of width 0 in double, or wider than DBL_MAX): that of lo.
+      // Without this, x is NaN (0 / 0, Inf / Inf) and no control point brackets it.
+      if (this.scale === 0) x = spec.domain === 'normalized' ? 0 : this.lo * slope + intercept;
       let c;
       if (x <= pts[0][0]) {
         c = pts[0].slice(1);

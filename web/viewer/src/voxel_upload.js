@@ -66,8 +66,10 @@ export function uploadVoxels(typeName, voxels, components, c, lo, scale) {
   return out;
 }
 
-// u = (v − lo) × scale in double; a degenerate range (scale 0) maps every non-NaN value to 0.
+// u = (v − lo) × scale in double. A range the table cannot divide (scale 0, one colour
+// for all) maps every finite value to 0 and keeps NaN and ±Inf: the shader interpolates u,
+// and brick-view interpolates v, where −Inf beside +Inf is NaN (transparent), not a colour.
 export function tableUnits(v, lo, scale) {
-  if (scale === 0) return Number.isNaN(v) ? NaN : 0;
+  if (scale === 0) return Number.isFinite(v) ? 0 : v;
   return (v - lo) * scale;
 }

@@ -5,12 +5,12 @@
 // set; zooming out and a transfer function that hides most values fetch less; the
 // page logs nothing. The page comes from `brick-serve --web`, as a user opens it.
 import assert from 'node:assert/strict';
-import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
+import { existsSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { after, before, test } from 'node:test';
-import { launch, openPage, readImage, settle } from './browser.js';
+import { launch } from './browser.js';
 import { comparePng, run, scratchDir, startServe, tools } from './helpers.js';
-import { writePng } from './png.js';
+import { reference as referenceView, renderInBrowser as renderView } from './view_case.js';
 
 const MRI = '/usr/share/mricron/templates/ch2.nii.gz'; // Colin27, Debian's mricron-data
 const SIZE = 256;
@@ -32,54 +32,8 @@ before(async () => {
   ctx.browser = (await launch(suite)).browser;
 });
 
-function viewerUrl(name, params) {
-  const d = ctx.served.datasets.find((x) => x.name === name);
-  assert.ok(d.viewer, 'brick-serve --web prints a viewer URL per file');
-  return `${d.viewer}&${new URLSearchParams({ size: `${SIZE}x${SIZE}`, ...params })}`;
-}
-
-// brick-view's options for the same view.
-function viewArgs(params) {
-  const a = ['--size', `${SIZE}x${SIZE}`];
-  for (const [k, v] of Object.entries(params)) {
-    if (k === 'pool') continue; // the viewer's pool; brick-view renders --reference from level 0 whole
-    if (k === 'shading') a.push('--shading');
-    else if (k === 'tf' && v.startsWith('{')) {
-      const file = join(ctx.dir, `tf-${a.length}.json`);
-      writeFileSync(file, v);
-      a.push('--tf', file);
-    } else a.push(`--${k}`, String(v));
-  }
-  return a;
-}
-
-// Renders a view in the browser until it converges; returns its summary, image path and problems.
-async function renderInBrowser(t, name, params, label) {
-  const { page, problems } = await openPage(ctx.browser, viewerUrl(name, params), { width: SIZE, height: SIZE });
-  try {
-    const r = await settle(page, problems);
-    assert.equal(r.state, 'converged', `${label}: ${r.error ?? r.state}`);
-    const png = join(ctx.dir, `${label}.png`);
-    writePng(png, await readImage(page));
-    if (process.env.BRICK_VIEWER_SHOTS) {
-      mkdirSync(process.env.BRICK_VIEWER_SHOTS, { recursive: true });
-      await page.screenshot({ path: join(process.env.BRICK_VIEWER_SHOTS, `${label}.png`) });
-    }
-    assert.deepEqual(problems, [], `${label}: the page logged problems`);
-    const s = r.summary;
-    t.diagnostic(`${label}: converged in ${s.frames} frames, ${(s.bytesFetched / 2 ** 20).toFixed(2)} MiB fetched, ` +
-      `${s.bricksUploaded} bricks uploaded, ${s.evicted} evicted, render ms per frame ${s.renderMs.map((m) => m.toFixed(0)).join(' ')}`);
-    return { summary: s, png };
-  } finally {
-    await page.close();
-  }
-}
-
-function reference(name, params, label) {
-  const out = join(ctx.dir, `${label}-ref.png`);
-  run(tools.view, [join(ctx.dir, `${name}.brick`), '-o', out, '--reference', '--quiet', ...viewArgs(params)]);
-  return out;
-}
+const renderInBrowser = (t, name, params, label) => renderView(t, ctx, name, params, label, SIZE);
+const reference = (name, params, label) => referenceView(ctx, name, params, label, SIZE);
 
 const CASES = [
   ['mri', 'dvr-shaded', { tf: 'mri', shading: 1 }],

@@ -31,6 +31,18 @@ test('maxAlpha bounds every lookup in the range, and is 0 only where all are tra
   assert.deepEqual(parseTfSpec('domain physical; 0 0 0 0 0; 10 1 1 1 1').points[1], [10, 1, 1, 1, 1]);
 });
 
+test('a range the table cannot divide gives every value the colour of lo, as brick-view', () => {
+  // Wider than DBL_MAX (hi − lo overflows) or of width 0 in double (|lo| ≥ 2^53).
+  const spec = parseTfSpec('0 0.25 0.5 1 0.5; 1 1 0 0 1');
+  const max = Number.MAX_VALUE;
+  for (const [lo, hi] of [[-max, max], [-1e300, max], [2 ** 60, 2 ** 60]]) {
+    const tf = new TransferFunction(spec, lo, hi);
+    assert.equal(tf.scale, 0);
+    for (const v of [0, 1e30, Infinity, -Infinity]) assert.deepEqual(tf.lookup(v), [0.25, 0.5, 1, 0.5], `${lo}..${hi} at ${v}`);
+    assert.equal(tf.maxAlpha(-max, max), 0.5);
+  }
+});
+
 function exactFloat32(b) {
   if (b === 0n) return 0;
   const neg = b < 0n;
@@ -62,7 +74,10 @@ test('uploads: integers up to 16 bits as they are, wider types in table units', 
   assert.ok(Number.isNaN(u[0]));
   assert.deepEqual([...u.slice(1)], [Infinity, -Infinity, 10]);
   assert.deepEqual([...uploadVoxels('int64', new BigInt64Array([2n ** 40n]), 1, 0, 0, 1)], [2 ** 40]);
-  assert.equal(tableUnits(Infinity, 0, 0), 0, 'a degenerate range maps every non-NaN value to entry 0');
+  // A range the table cannot divide (one colour for all): finite values at entry 0, ±Inf and NaN
+  // kept, so that −Inf beside +Inf interpolates to NaN (transparent) as brick-view's values do.
+  assert.deepEqual([1e300, -5, Infinity, -Infinity].map((v) => tableUnits(v, 0, 0)), [0, 0, Infinity, -Infinity]);
+  assert.ok(Number.isNaN(tableUnits(NaN, 0, 0)));
 });
 
 test('frame-aware eviction spares bricks used in the frame; lru takes the least recently used', () => {
