@@ -270,8 +270,12 @@ TEST(StreamWriter, ABuildThatFailsLeavesNoFileAndIsReportedOnce) {
   // no call has (the worker may meet the error before or after the last put).
   EXPECT_TRUE(rc == BRICKFMT_IO_ERROR || end == BRICKFMT_IO_ERROR || waited == BRICKFMT_IO_ERROR)
       << rc << " " << end << " " << waited;
-  if (rc == BRICKFMT_IO_ERROR || end == BRICKFMT_IO_ERROR) EXPECT_EQ(waited, BRICKFMT_OK);
-  if (rc == BRICKFMT_IO_ERROR) EXPECT_EQ(end, BRICKFMT_IO_ERROR);
+  if (rc == BRICKFMT_IO_ERROR || end == BRICKFMT_IO_ERROR) {
+    EXPECT_EQ(waited, BRICKFMT_OK);
+  }
+  if (rc == BRICKFMT_IO_ERROR) {
+    EXPECT_EQ(end, BRICKFMT_IO_ERROR);
+  }
   std::filesystem::create_directories(dir.file("gone"));
   ASSERT_EQ(brickfmt_stream_put_bytes(st.s, d.data(), d.size(), 0), BRICKFMT_OK);  // the next step is fine
   EXPECT_EQ(brickfmt_stream_close(st.s), BRICKFMT_OK);

@@ -8,6 +8,7 @@
 #include "cli_common.hpp"
 #include "cli_parse.hpp"
 #include "inspect_actions.hpp"
+#include "inspect_series.hpp"
 
 using namespace brickcli;
 
@@ -23,14 +24,18 @@ int main(int argc, char** argv) {
                   "  brick-inspect ct.brick --extract-level 2 -o level2.raw\n"
                   "  brick-inspect ct.brick --extract-brick 0,1,2,3 -o brick.raw   (with its ghost shell)\n"
                   "  brick-inspect ct.brick --rebrick 16,1 --extract-brick 0,5,2,7 -o small.raw\n"
-                  "  brick-inspect ct.brick --rebrick 16 --bricks --json   (small-brick records, no decoding)\n\n"
+                  "  brick-inspect ct.brick --rebrick 16 --bricks --json   (small-brick records, no decoding)\n"
+                  "  brick-inspect out.series.json               a time series: its steps (--verify: their checksums)\n"
+                  "  brick-inspect out.series.json --step 12 --verify   step 12's file, with any action\n\n"
                   "Extracted voxels are raw little-endian, x fastest, components interleaved.\n") +
       kExitCodeHelp);
   std::string path, output, extract_brick, rebrick;
   int extract_level = -1;
   bool json = false, bricks = false, verify = false, quiet = false, check = false;
   unsigned threads = 0;
-  app.add_option("file", path, ".brick file")->required();
+  std::optional<std::int64_t> step;
+  app.add_option("file", path, ".brick file, or a series manifest (spec/SERIES.md)")->required();
+  app.add_option("--step", step, "K: with a series manifest, work on step K's file");
   app.add_flag("--json", json, "machine-readable output (one JSON object)");
   app.add_flag("--bricks", bricks, "list every brick record (with --json: as JSON)");
   app.add_flag("--verify", verify, "check the index and every brick's checksum, decode every brick");
@@ -50,6 +55,11 @@ int main(int argc, char** argv) {
   if ((extract_level >= 0 || !extract_brick.empty()) && output.empty()) {
     return fail(brickfmt::invalid_argument("--extract-level and --extract-brick need -o OUT.raw"));
   }
+  brickfmt::SeriesManifest series;
+  auto target = brickinspect::resolve_step_file(path, step, &series);
+  if (!target) return fail(target.status());
+  if (!*target) return brickinspect::inspect_series(series, json, verify);
+  path = **target;
   auto reader = brickfmt::Reader::open(path);
   if (!reader) return fail(reader.status());
   const brickfmt::Reader& r = *reader;

@@ -8,7 +8,7 @@ target_include_directories(brick_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(brick_render PUBLIC brickfmt TBB::tbb nlohmann_json::nlohmann_json PRIVATE OpenImageIO::OpenImageIO)
 target_compile_options(brick_render PRIVATE ${BRICKFMT_WARNINGS})
 
-add_executable(brick-view main.cpp)
+add_executable(brick-view main.cpp series_frames.cpp)
 target_link_libraries(brick-view PRIVATE brick_render brick_cli brickfmt CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(brick-view PRIVATE ${BRICKFMT_WARNINGS})
 install(TARGETS brick-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

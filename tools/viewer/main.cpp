@@ -20,6 +20,7 @@
 #include "cli_parse.hpp"
 #include "image_io.hpp"
 #include "render_session.hpp"
+#include "series_frames.hpp"
 #include "stats_json.hpp"
 #include "volume_setup.hpp"
 
@@ -87,7 +88,9 @@ int main(int argc, char** argv) {
                   "  brick-view ct.brick -o guided.png --size 800x600 --compare ref.png\n"
                   "  brick-view ct.brick -o turn.png --frames 36 --stats stats.json --pool 256MiB\n"
                   "  brick-view ct.brick -o ct.png --serve-brick 16 --classify classes.png\n"
-                  "  brick-view --compare a.png b.png\n\n"
+                  "  brick-view --compare a.png b.png\n"
+                  "  brick-view out.series.json -o frame.png     one image per time step: frame-0000.png, ...\n"
+                  "  brick-view out.series.json --step 12 -o s12.png --frames 36\n\n"
                   "Camera: orbits the volume's centre; azimuth about the volume's z axis (0 looks along +y),\n"
                   "elevation above its xy plane; --distance in bounding-sphere radii (default: the sphere fits).\n"
                   "Transfer functions: presets ") +
@@ -107,7 +110,7 @@ int main(int argc, char** argv) {
   unsigned frames = 1, max_frames = 500, threads = 0, component = 0, steady_frames = 0;
   std::size_t missing_capacity = 16384;
   bool shading = false, reference = false, quiet = false, json = false;
-  app.add_option("input", input, "the .brick file");
+  app.add_option("input", input, "the .brick file, or a series manifest (spec/SERIES.md)");
   app.add_option("-o,--output", output, "the converged image (PNG); numbered per view with --frames");
   app.add_option("--azimuth", azimuth, "degrees (default 30)");
   app.add_option("--elevation", elevation, "degrees (default 20)");
@@ -116,7 +119,9 @@ int main(int argc, char** argv) {
   app.add_option("--zoom-to", zoom_to, "with --frames: zoom of the last view (a zoom-in sequence)");
   app.add_option("--fov", fov, "vertical field of view, degrees (default 30)");
   app.add_option("--size", size, "WxH (default 1920x1080)");
-  app.add_option("--frames", frames, "views in a full turn of azimuth (default 1)");
+  app.add_option("--frames", frames, "views in a full turn of azimuth (default 1); with a series: one per step");
+  std::optional<std::int64_t> step;
+  app.add_option("--step", step, "K: with a series manifest, render only step K (default: every step)");
   app.add_option("--tf", tf_name, "transfer function: preset or file (default grey)");
   app.add_option("--range", range_text,
                  "LO,HI: stored values the normalized transfer function spans (default: the data's)");
@@ -216,139 +221,175 @@ int main(int argc, char** argv) {
   std::optional<tbb::global_control> threads_control;
   if (threads > 0) threads_control.emplace(tbb::global_control::max_allowed_parallelism, threads);
 
-  VolumeOpenOptions vo;
-  vo.path = input;
-  vo.component = component;
-  vo.serve_ghost = serve_ghost;
-  if (!serve_brick.empty()) {
-    auto b = parse_vec3u(serve_brick, true);
-    if (!b) return usage("--serve-brick must be N or X,Y,Z");
-    vo.serve_inner = *b;
+  // A series manifest: --step K renders that step's file; otherwise every step, one image
+  // (and stats, classification) per step numbered by its index, all with one value range
+  // so that the frames compare.
+  brickfmt::SeriesManifest series;
+  std::vector<const brickfmt::SeriesStep*> steps;
+  if (brickfmt::is_series_manifest(input)) {
+    auto m = brickfmt::read_series_manifest(input);
+    if (!m) return fail(m.status());
+    series = std::move(*m);
+    if (auto s = select_steps(series, step, frames, &steps); !s) return fail(s);
+  } else if (step) {
+    return usage("--step needs a series manifest (spec/SERIES.md), not a single file");
   }
-  auto cache_bytes = parse_size(cache);
-  if (!cache_bytes || *cache_bytes == 0) return usage("--cache must be a size like 512MiB");
-  vo.cache_bytes = *cache_bytes;
-  auto vol = open_volume(vo);
-  if (!vol) return fail(vol.status());
-  std::optional<std::pair<double, double>> range;
-  if (!range_text.empty()) {
-    auto r = parse_vec3d(range_text + ",0", false);
-    if (!r || !((*r)[1] > (*r)[0])) return usage("--range must be LO,HI with LO < HI");
-    range = std::pair{(*r)[0], (*r)[1]};
+  if (!steps.empty() && steps.size() > 1 && range_text.empty()) {
+    auto r = series_value_range(series, steps, component);
+    if (!r) return fail(r.status());
+    range_text = *r;
   }
-  auto tf = make_transfer_function(**vol, tf_name, range);
-  if (!tf) return fail(tf.status());
-  const double physical_iso = iso ? *iso : ((*vol)->lo + (*vol)->hi) / 2 * (*vol)->slope + (*vol)->intercept;
-  rs.iso = (physical_iso - (*vol)->intercept) / (*vol)->slope;
-  if (rs.mode == RenderMode::kIso) rs.shading = true;
 
-  install_interrupt_handler();
-  const brickfmt::Reader& reader = *(*vol)->reader;
-  std::vector<CameraSpec> views;
-  for (unsigned i = 0; i < frames; ++i) {
-    CameraSpec c = cam;
-    c.azimuth_deg = azimuth + 360.0 * i / frames;
-    if (zoom_to > 0 && frames > 1) {
-      c.azimuth_deg = azimuth;
-      c.zoom = zoom * std::pow(zoom_to / zoom, double(i) / (frames - 1));
+  auto render = [&]() -> int {
+    VolumeOpenOptions vo;
+    vo.path = input;
+    vo.component = component;
+    vo.serve_ghost = serve_ghost;
+    if (!serve_brick.empty()) {
+      auto b = parse_vec3u(serve_brick, true);
+      if (!b) return usage("--serve-brick must be N or X,Y,Z");
+      vo.serve_inner = *b;
     }
-    views.push_back(c);
-  }
-  Image image;
-  const auto start = std::chrono::steady_clock::now();
+    auto cache_bytes = parse_size(cache);
+    if (!cache_bytes || *cache_bytes == 0) return usage("--cache must be a size like 512MiB");
+    vo.cache_bytes = *cache_bytes;
+    auto vol = open_volume(vo);
+    if (!vol) return fail(vol.status());
+    std::optional<std::pair<double, double>> range;
+    if (!range_text.empty()) {
+      auto r = parse_vec3d(range_text + ",0", false);
+      if (!r || !((*r)[1] > (*r)[0])) return usage("--range must be LO,HI with LO < HI");
+      range = std::pair{(*r)[0], (*r)[1]};
+    }
+    auto tf = make_transfer_function(**vol, tf_name, range);
+    if (!tf) return fail(tf.status());
+    const double physical_iso = iso ? *iso : ((*vol)->lo + (*vol)->hi) / 2 * (*vol)->slope + (*vol)->intercept;
+    rs.iso = (physical_iso - (*vol)->intercept) / (*vol)->slope;
+    if (rs.mode == RenderMode::kIso) rs.shading = true;
 
-  if (reference) {
-    std::vector<brickfmt::LevelGeometry> levels;
-    for (std::size_t k = 0; k < reader.level_count(); ++k) levels.push_back(reader.level(k));
-    // Ground truth holds level 0 whole, as float: at most half the machine's memory.
-    const std::uint64_t ram = std::uint64_t(sysconf(_SC_PHYS_PAGES)) * std::uint64_t(sysconf(_SC_PAGE_SIZE));
-    auto voxels = brickfmt::read_level_as_float(reader, 0, component, ram / 2);
-    if (!voxels) return fail(voxels.status());
-    ReferenceRenderer ref(reader.description(), levels, std::move(*voxels), *tf, rs);
-    nlohmann::json jviews = nlohmann::json::array();
+    install_interrupt_handler();
+    const brickfmt::Reader& reader = *(*vol)->reader;
+    std::vector<CameraSpec> views;
+    for (unsigned i = 0; i < frames; ++i) {
+      CameraSpec c = cam;
+      c.azimuth_deg = azimuth + 360.0 * i / frames;
+      if (zoom_to > 0 && frames > 1) {
+        c.azimuth_deg = azimuth;
+        c.zoom = zoom * std::pow(zoom_to / zoom, double(i) / (frames - 1));
+      }
+      views.push_back(c);
+    }
+    Image image;
+    const auto start = std::chrono::steady_clock::now();
+
+    if (reference) {
+      std::vector<brickfmt::LevelGeometry> levels;
+      for (std::size_t k = 0; k < reader.level_count(); ++k) levels.push_back(reader.level(k));
+      // Ground truth holds level 0 whole, as float: at most half the machine's memory.
+      const std::uint64_t ram = std::uint64_t(sysconf(_SC_PHYS_PAGES)) * std::uint64_t(sysconf(_SC_PAGE_SIZE));
+      auto voxels = brickfmt::read_level_as_float(reader, 0, component, ram / 2);
+      if (!voxels) return fail(voxels.status());
+      ReferenceRenderer ref(reader.description(), levels, std::move(*voxels), *tf, rs);
+      nlohmann::json jviews = nlohmann::json::array();
+      for (std::uint32_t i = 0; i < views.size(); ++i) {
+        const auto t = std::chrono::steady_clock::now();
+        VolumeScene scene(reader.description(), levels, reader.description().brick_inner, 0, rs);
+        const FrameCounters c = ref.render(make_camera(views[i], scene.lo(), scene.hi()), image);
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+        if (!output.empty())
+          if (auto s = write_png(numbered(output, i, frames), image); !s) return fail(s);
+        jviews.push_back({{"view", i}, {"ms", ms}, {"rays", c.rays}, {"samples", c.samples}});
+        if (!quiet && !json)
+          std::fprintf(stderr, "reference view %u: %.0f ms, %llu rays, %llu samples\n", i, ms,
+                       (unsigned long long)c.rays, (unsigned long long)c.samples);
+        if (interrupted()) return kExitCancelled;
+      }
+      if (!compare.empty())
+        if (auto s = print_comparison(image, compare[0]); !s) return fail(s);
+      if (json) std::cout << nlohmann::json{{"reference", true}, {"views", jviews}}.dump(2) << "\n";
+      if (!stats_path.empty())
+        if (auto s = write_file_atomically(
+                stats_path, nlohmann::json{{"reference", true}, {"input", input}, {"views", jviews}}.dump(2) + "\n");
+            !s)
+          return fail(s);
+      return kExitOk;
+    }
+
+    RenderSession session(*(*vol)->source, *tf, rs, so);
+    if (auto s = session.init(); !s) return fail(s);
+    if (!progress_dir.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(progress_dir, ec);
+      if (ec) return fail(brickfmt::io_error(progress_dir + ": cannot create the directory: " + ec.message()));
+    }
+    ProgressLine progress(!quiet && !json);
+    std::vector<ViewRecord> records;
     for (std::uint32_t i = 0; i < views.size(); ++i) {
-      const auto t = std::chrono::steady_clock::now();
-      VolumeScene scene(reader.description(), levels, reader.description().brick_inner, 0, rs);
-      const FrameCounters c = ref.render(make_camera(views[i], scene.lo(), scene.hi()), image);
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+      auto on_frame = [&](std::uint32_t f, const Image& img) -> brickfmt::Status {
+        if (interrupted()) return brickfmt::cancelled("interrupted");
+        progress.update(
+            double(i) / views.size(), 0,
+            "view " + std::to_string(i + 1) + "/" + std::to_string(views.size()) + ", frame " + std::to_string(f + 1));
+        if (progress_dir.empty()) return brickfmt::Status::ok();
+        char name[64];
+        std::snprintf(name, sizeof name, "view%03u-frame%03u.png", i, f);
+        return write_png((std::filesystem::path(progress_dir) / name).string(), img);
+      };
+      auto view = session.render_view(views[i], image, on_frame);
+      if (!view) {
+        progress.finish();
+        if (view.status().code() == brickfmt::ErrorCode::kCancelled) return kExitCancelled;
+        return fail(view.status());
+      }
+      records.push_back(*view);
       if (!output.empty())
         if (auto s = write_png(numbered(output, i, frames), image); !s) return fail(s);
-      jviews.push_back({{"view", i}, {"ms", ms}, {"rays", c.rays}, {"samples", c.samples}});
-      if (!quiet && !json)
-        std::fprintf(stderr, "reference view %u: %.0f ms, %llu rays, %llu samples\n", i, ms, (unsigned long long)c.rays,
-                     (unsigned long long)c.samples);
-      if (interrupted()) return kExitCancelled;
     }
+    progress.finish();
+    const double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (!classify.empty()) {
+      Image classes;
+      session.renderer().classify(classes);
+      if (auto s = write_png(classify, classes); !s) return fail(s);
+    }
+    const nlohmann::json stats = session_stats_json(input, **vol, rs, so, session, records, total_ms);
+    if (!stats_path.empty())
+      if (auto s = write_file_atomically(stats_path, stats.dump(2) + "\n"); !s) return fail(s);
+    int rc = kExitOk;
+    for (const ViewRecord& v : records)
+      if (!v.converged) rc = kExitFailure;
     if (!compare.empty())
       if (auto s = print_comparison(image, compare[0]); !s) return fail(s);
-    if (json) std::cout << nlohmann::json{{"reference", true}, {"views", jviews}}.dump(2) << "\n";
-    if (!stats_path.empty())
-      if (auto s = write_file_atomically(
-              stats_path, nlohmann::json{{"reference", true}, {"input", input}, {"views", jviews}}.dump(2) + "\n");
-          !s)
-        return fail(s);
-    return kExitOk;
-  }
-
-  RenderSession session(*(*vol)->source, *tf, rs, so);
-  if (auto s = session.init(); !s) return fail(s);
-  if (!progress_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(progress_dir, ec);
-    if (ec) return fail(brickfmt::io_error(progress_dir + ": cannot create the directory: " + ec.message()));
-  }
-  ProgressLine progress(!quiet && !json);
-  std::vector<ViewRecord> records;
-  for (std::uint32_t i = 0; i < views.size(); ++i) {
-    auto on_frame = [&](std::uint32_t f, const Image& img) -> brickfmt::Status {
-      if (interrupted()) return brickfmt::cancelled("interrupted");
-      progress.update(
-          double(i) / views.size(), 0,
-          "view " + std::to_string(i + 1) + "/" + std::to_string(views.size()) + ", frame " + std::to_string(f + 1));
-      if (progress_dir.empty()) return brickfmt::Status::ok();
-      char name[64];
-      std::snprintf(name, sizeof name, "view%03u-frame%03u.png", i, f);
-      return write_png((std::filesystem::path(progress_dir) / name).string(), img);
-    };
-    auto view = session.render_view(views[i], image, on_frame);
-    if (!view) {
-      progress.finish();
-      if (view.status().code() == brickfmt::ErrorCode::kCancelled) return kExitCancelled;
-      return fail(view.status());
+    if (json) {
+      std::cout << stats.at("overall").dump(2) << "\n";
+    } else if (!quiet) {
+      const auto& o = stats.at("overall");
+      std::fprintf(stderr,
+                   "%zu view(s), %llu frames, %s; %.0f ms. Working set %llu of %llu bricks (%s of %s decoded), "
+                   "%s read from the file\n",
+                   records.size(), (unsigned long long)o.at("frames").get<std::uint64_t>(),
+                   rc == kExitOk ? "converged" : "NOT converged (pool too small or --max-frames reached)", total_ms,
+                   (unsigned long long)o.at("working_set_bricks").get<std::uint64_t>(),
+                   (unsigned long long)o.at("dataset_bricks").get<std::uint64_t>(),
+                   format_bytes(o.at("working_set_bytes").get<std::uint64_t>()).c_str(),
+                   format_bytes(o.at("dataset_bytes").get<std::uint64_t>()).c_str(),
+                   format_bytes(o.at("bytes_read").get<std::uint64_t>()).c_str());
     }
-    records.push_back(*view);
-    if (!output.empty())
-      if (auto s = write_png(numbered(output, i, frames), image); !s) return fail(s);
+    return rc;
+  };
+  if (steps.empty()) return render();
+  const std::string out0 = output, stats0 = stats_path, classify0 = classify;
+  int worst = kExitOk;
+  for (const brickfmt::SeriesStep* s : steps) {
+    input = brickfmt::series_step_path(series, *s);
+    output = steps.size() > 1 ? numbered_step(out0, s->step) : out0;
+    stats_path = steps.size() > 1 ? numbered_step(stats0, s->step) : stats0;
+    classify = steps.size() > 1 ? numbered_step(classify0, s->step) : classify0;
+    const int rc = render();
+    if (rc != kExitOk && rc != kExitFailure) return rc;  // an error stops; a slow view is reported and goes on
+    worst = std::max(worst, rc);
+    if (!quiet && !json && steps.size() > 1)
+      std::fprintf(stderr, "step %lld: %s\n", (long long)s->step, output.c_str());
   }
-  progress.finish();
-  const double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  if (!classify.empty()) {
-    Image classes;
-    session.renderer().classify(classes);
-    if (auto s = write_png(classify, classes); !s) return fail(s);
-  }
-  const nlohmann::json stats = session_stats_json(input, **vol, rs, so, session, records, total_ms);
-  if (!stats_path.empty())
-    if (auto s = write_file_atomically(stats_path, stats.dump(2) + "\n"); !s) return fail(s);
-  int rc = kExitOk;
-  for (const ViewRecord& v : records)
-    if (!v.converged) rc = kExitFailure;
-  if (!compare.empty())
-    if (auto s = print_comparison(image, compare[0]); !s) return fail(s);
-  if (json) {
-    std::cout << stats.at("overall").dump(2) << "\n";
-  } else if (!quiet) {
-    const auto& o = stats.at("overall");
-    std::fprintf(stderr,
-                 "%zu view(s), %llu frames, %s; %.0f ms. Working set %llu of %llu bricks (%s of %s decoded), "
-                 "%s read from the file\n",
-                 records.size(), (unsigned long long)o.at("frames").get<std::uint64_t>(),
-                 rc == kExitOk ? "converged" : "NOT converged (pool too small or --max-frames reached)", total_ms,
-                 (unsigned long long)o.at("working_set_bricks").get<std::uint64_t>(),
-                 (unsigned long long)o.at("dataset_bricks").get<std::uint64_t>(),
-                 format_bytes(o.at("working_set_bytes").get<std::uint64_t>()).c_str(),
-                 format_bytes(o.at("dataset_bytes").get<std::uint64_t>()).c_str(),
-                 format_bytes(o.at("bytes_read").get<std::uint64_t>()).c_str());
-  }
-  return rc;
+  return worst;
 }

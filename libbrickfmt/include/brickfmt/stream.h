@@ -25,8 +25,10 @@
  *
  * Errors: every function returns a brickfmt_status (0 = BRICKFMT_OK); the message of the
  * last failure on the calling thread is brickfmt_stream_last_error(). Nothing throws or
- * aborts across this ABI. Errors of the builder surface at the next call on the stream
- * after they happen (a put, end_step, wait or close): steps are built asynchronously.
+ * aborts across this ABI. Steps are built asynchronously, so a step's build error
+ * surfaces at the next call about that step once the worker has met it (each put of that
+ * step, its end_step), and otherwise at wait, poll or close, which report each failed
+ * step's error once.
  *
  * Threads: calls on one stream are serialised by the stream (puts from several threads
  * are safe, but the byte order is then theirs to keep). Different streams are independent.
@@ -124,6 +126,12 @@ BRICKFMT_STREAM_API void brickfmt_stream_options_free(brickfmt_stream_options* o
 BRICKFMT_STREAM_API int brickfmt_stream_open(const char* pattern, const brickfmt_volume* volume,
                                              const brickfmt_stream_options* options, brickfmt_stream** out);
 
+/* The checks of brickfmt_stream_open, without opening anything (no thread, no manifest):
+ * for a program that wants to know its configuration is good before it starts computing.
+ * Errors: as brickfmt_stream_open. */
+BRICKFMT_STREAM_API int brickfmt_stream_check(const char* pattern, const brickfmt_volume* volume,
+                                              const brickfmt_stream_options* options);
+
 /* A metadata entry for the steps begun after this call (e.g. units). Each entry added makes
  * the files differ from a plain brick-convert of the same voxels (they carry the entry).
  * Errors: BRICKFMT_INVALID_ARGUMENT (empty key; longer than the format allows). */
@@ -172,6 +180,10 @@ BRICKFMT_STREAM_API int brickfmt_stream_abandon_step(brickfmt_stream* stream);
 /* Blocks until every ended step is written (or failed); returns the first error of a step
  * since the last wait, end_step or close that returned one. */
 BRICKFMT_STREAM_API int brickfmt_stream_wait(brickfmt_stream* stream);
+
+/* wait's report without waiting: the first error of a step finished so far that no call has
+ * returned yet (BRICKFMT_OK if none). */
+BRICKFMT_STREAM_API int brickfmt_stream_poll(brickfmt_stream* stream);
 
 /* wait, then releases the stream (always, whatever it returns). A step still open is
  * abandoned: BRICKFMT_CANCELLED. NULL is accepted (BRICKFMT_OK). */

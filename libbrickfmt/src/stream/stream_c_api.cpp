@@ -76,26 +76,54 @@ int brickfmt_stream_options_parse(brickfmt_stream_options* options, const char* 
 
 void brickfmt_stream_options_free(brickfmt_stream_options* options) { delete options; }
 
+}  // extern "C"
+
+namespace {
+
+// The C description → the library's. Errors: kInvalidArgument.
+brickfmt::Result<brickfmt::VolumeDesc> to_volume(const brickfmt_volume& v) {
+  if (v.type < 0 || v.type > BRICKFMT_F64) {
+    return brickfmt::invalid_argument("voxel type " + std::to_string(v.type) +
+                                      " is not one of BRICKFMT_U8 (0) .. BRICKFMT_F64 (9)");
+  }
+  brickfmt::VolumeDesc desc;
+  desc.type = static_cast<brickfmt::VoxelType>(v.type);
+  desc.components = v.components;
+  const bool default_spacing = v.spacing[0] == 0 && v.spacing[1] == 0 && v.spacing[2] == 0;
+  for (int a = 0; a < 3; ++a) {
+    desc.dims[a] = v.dims[a];
+    desc.spacing[a] = default_spacing ? 1.0 : v.spacing[a];
+    desc.origin[a] = v.origin[a];
+  }
+  return desc;
+}
+
+const brickfmt::detail::StreamSettings& settings_of(const brickfmt_stream_options* options) {
+  static const brickfmt::detail::StreamSettings defaults;
+  return options ? options->settings : defaults;
+}
+
+}  // namespace
+
+extern "C" {
+
+int brickfmt_stream_check(const char* pattern, const brickfmt_volume* volume, const brickfmt_stream_options* options) {
+  return guarded("brickfmt_stream_check", [&] {
+    if (!pattern || !volume) return fail(BRICKFMT_INVALID_ARGUMENT, "stream_check: a null argument");
+    auto desc = to_volume(*volume);
+    if (!desc) return report(desc.status());
+    return report(brickfmt::detail::StreamWriter::check(pattern, *desc, settings_of(options)));
+  });
+}
+
 int brickfmt_stream_open(const char* pattern, const brickfmt_volume* volume, const brickfmt_stream_options* options,
                          brickfmt_stream** out) {
   return guarded("brickfmt_stream_open", [&] {
     if (out) *out = nullptr;
     if (!pattern || !volume || !out) return fail(BRICKFMT_INVALID_ARGUMENT, "stream_open: a null argument");
-    brickfmt::VolumeDesc desc;
-    if (volume->type < 0 || volume->type > BRICKFMT_F64) {
-      return fail(BRICKFMT_INVALID_ARGUMENT, "stream_open: voxel type " + std::to_string(volume->type) +
-                                                 " is not one of BRICKFMT_U8 (0) .. BRICKFMT_F64 (9)");
-    }
-    desc.type = static_cast<brickfmt::VoxelType>(volume->type);
-    desc.components = volume->components;
-    const bool default_spacing = volume->spacing[0] == 0 && volume->spacing[1] == 0 && volume->spacing[2] == 0;
-    for (int a = 0; a < 3; ++a) {
-      desc.dims[a] = volume->dims[a];
-      desc.spacing[a] = default_spacing ? 1.0 : volume->spacing[a];
-      desc.origin[a] = volume->origin[a];
-    }
-    const brickfmt::detail::StreamSettings defaults;
-    auto writer = brickfmt::detail::StreamWriter::open(pattern, desc, options ? options->settings : defaults);
+    auto desc = to_volume(*volume);
+    if (!desc) return report(desc.status());
+    auto writer = brickfmt::detail::StreamWriter::open(pattern, *desc, settings_of(options));
     if (!writer) return report(writer.status());
     auto* s = new brickfmt_stream();
     s->writer = std::move(*writer);
@@ -172,6 +200,13 @@ int brickfmt_stream_wait(brickfmt_stream* stream) {
   return guarded("brickfmt_stream_wait", [&] {
     if (!stream) return fail(BRICKFMT_INVALID_ARGUMENT, "wait: no stream");
     return report(stream->writer->wait());
+  });
+}
+
+int brickfmt_stream_poll(brickfmt_stream* stream) {
+  return guarded("brickfmt_stream_poll", [&] {
+    if (!stream) return fail(BRICKFMT_INVALID_ARGUMENT, "poll: no stream");
+    return report(stream->writer->poll());
   });
 }
 

@@ -75,8 +75,8 @@ StreamWriter::StreamWriter(const VolumeDesc& volume, const StreamSettings& setti
       step_bytes_(plane_bytes_ * volume.dims[2]),
       queue_(settings.queue ? settings.queue : default_queue_bytes(step_bytes_)) {}
 
-Result<std::unique_ptr<StreamWriter>> StreamWriter::open(const std::string& pattern_text, const VolumeDesc& volume,
-                                                         const StreamSettings& settings) {
+Result<StreamWriter::Prepared> StreamWriter::prepare(const std::string& pattern_text, const VolumeDesc& volume,
+                                                     const StreamSettings& settings) {
   BRICKFMT_ASSIGN_OR_RETURN(StepPattern pattern, StepPattern::parse(pattern_text));
   BRICKFMT_ASSIGN_OR_RETURN(BuildOptions options, to_build_options(settings));
   VolumeDesc desc = volume;
@@ -93,8 +93,7 @@ Result<std::unique_ptr<StreamWriter>> StreamWriter::open(const std::string& patt
   if (__builtin_mul_overflow(product(volume.dims), volume.voxel_bytes(), &bytes) || (bytes >> 63)) {
     return invalid_argument("the volume is larger than 2^63 bytes");
   }
-  const std::string first = pattern.format(0);
-  BRICKFMT_RETURN_IF_ERROR(check_writable_directory(first, "step file"));
+  BRICKFMT_RETURN_IF_ERROR(check_writable_directory(pattern.format(0), "step file"));
   std::string manifest;
   if (!settings.manifest) {
     manifest = pattern.default_manifest();
@@ -102,7 +101,13 @@ Result<std::unique_ptr<StreamWriter>> StreamWriter::open(const std::string& patt
     manifest = *settings.manifest;
   }
   if (!manifest.empty()) BRICKFMT_RETURN_IF_ERROR(check_writable_directory(manifest, "manifest"));
+  return Prepared{std::move(desc), std::move(pattern), std::move(options), std::move(manifest)};
+}
 
+Result<std::unique_ptr<StreamWriter>> StreamWriter::open(const std::string& pattern_text, const VolumeDesc& volume,
+                                                         const StreamSettings& settings) {
+  BRICKFMT_ASSIGN_OR_RETURN(Prepared p, prepare(pattern_text, volume, settings));
+  auto& [desc, pattern, options, manifest] = p;
   std::unique_ptr<StreamWriter> w(new StreamWriter(desc, settings, std::move(pattern), std::move(options), manifest));
   SeriesManifest& m = w->manifest_;
   m.writer = settings.writer.empty() ? std::string("brickfmt-stream ") + library_version() : settings.writer;
@@ -112,7 +117,7 @@ Result<std::unique_ptr<StreamWriter>> StreamWriter::open(const std::string& patt
   m.settings = *find_metadata(w->options_.extra_metadata, "converter_settings");
   m.path = manifest;
   if (!manifest.empty()) BRICKFMT_RETURN_IF_ERROR(w->write_manifest());
-  w->worker_ = std::thread([p = w.get()] { p->run_worker(); });
+  w->worker_ = std::thread([self = w.get()] { self->run_worker(); });
   return w;
 }
 
@@ -288,9 +293,13 @@ Status StreamWriter::abandon_step() {
   return Status::ok();
 }
 
-Status StreamWriter::wait() {
+Status StreamWriter::wait() { return collect_failures(true); }
+
+Status StreamWriter::poll() { return collect_failures(false); }
+
+Status StreamWriter::collect_failures(bool block) {
   std::unique_lock<std::mutex> state(state_mutex_);
-  finished_cv_.wait(state, [&] { return finished_ >= ended_; });
+  if (block) finished_cv_.wait(state, [&] { return finished_ >= ended_; });
   Status first;
   std::size_t more = 0;
   for (Failure& f : failures_) {

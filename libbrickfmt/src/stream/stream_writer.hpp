@@ -39,6 +39,10 @@ class StreamWriter {
   // an empty manifest, starts the worker. Errors: kInvalidArgument, kOutOfMemory, kIo.
   static Result<std::unique_ptr<StreamWriter>> open(const std::string& pattern, const VolumeDesc& volume,
                                                     const StreamSettings& settings);
+  // The checks of open, without opening anything. Errors: as open.
+  static Status check(const std::string& pattern, const VolumeDesc& volume, const StreamSettings& settings) {
+    return prepare(pattern, volume, settings).status();
+  }
   ~StreamWriter();  // close()
   StreamWriter(const StreamWriter&) = delete;
   StreamWriter& operator=(const StreamWriter&) = delete;
@@ -51,6 +55,7 @@ class StreamWriter {
   Status end_step();
   Status abandon_step();
   Status wait();
+  Status poll();  // wait's report, without waiting: failures of the steps finished so far
   Status close();
   StreamStats stats() const;
 
@@ -68,12 +73,20 @@ class StreamWriter {
     bool reported = false;
   };
 
+  struct Prepared {
+    VolumeDesc volume;  // with the raw dump's source metadata
+    StepPattern pattern;
+    BuildOptions options;
+    std::string manifest;  // empty: none
+  };
+  static Result<Prepared> prepare(const std::string& pattern, const VolumeDesc& volume, const StreamSettings& settings);
   StreamWriter(const VolumeDesc& volume, const StreamSettings& settings, StepPattern pattern, BuildOptions options,
                std::string manifest_path);
   void run_worker();
   Status write_manifest();                                        // the worker's (and open's) manifest_
   Status record_step(const Job& job, const BuildReport& report);  // worker: the manifest entry
-  Status take_failure(std::uint64_t seq);                         // with state_mutex_ held
+  Status take_failure(std::uint64_t seq);
+  Status collect_failures(bool block);                                                // with state_mutex_ held
   Status begin_step_locked(std::int64_t step, double time, const std::string* path);  // api_mutex_ held
   Status begin_implicit_step();                                                       // api_mutex_ held
   void note_failure(std::uint64_t seq, const Job& job, const Status& status);

@@ -1,0 +1,107 @@
+/* A small simulation that knows nothing of brickfmt: explicit heat diffusion on a float32
+ * grid (7-point stencil, a hot ball in a cold box, fixed boundaries), dumping the whole
+ * field to DIR/heat_%04d.raw after every STEP of ITERS iterations, with plain stdio.
+ *   heat_sim DIR NX NY NZ STEPS ITERS [fwrite|rows|write|pwrite-shuffled|header]
+ *     fwrite           one fwrite of the whole field per step (default)
+ *     rows             one fwrite per x row (many small writes through the stdio buffer)
+ *     write            open/write/close, one write per z slice
+ *     pwrite-shuffled  open/pwrite, z slices in a scrambled order (out-of-order writes)
+ *     header           a 64-byte text header, then the field (captured with offset=64)
+ * Prints "step K compute_s W write_s" per step on stdout; exit 0, or 1 if a write fails. */
+#include <fcntl.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+static double now(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+int main(int argc, char** argv) {
+  if (argc < 7) {
+    fprintf(stderr, "usage: heat_sim DIR NX NY NZ STEPS ITERS [fwrite|rows|write|pwrite-shuffled|header]\n");
+    return 2;
+  }
+  const char* dir = argv[1];
+  const long nx = atol(argv[2]), ny = atol(argv[3]), nz = atol(argv[4]);
+  const int steps = atoi(argv[5]), iters = atoi(argv[6]);
+  const char* mode = argc > 7 ? argv[7] : "fwrite";
+  const size_t n = (size_t)nx * ny * nz, plane = (size_t)nx * ny;
+  float* u = malloc(n * sizeof(float));
+  float* v = malloc(n * sizeof(float));
+  if (!u || !v) return 1;
+  for (long z = 0; z < nz; ++z)
+    for (long y = 0; y < ny; ++y)
+      for (long x = 0; x < nx; ++x) {
+        const double dx = x - 0.4 * nx, dy = y - 0.5 * ny, dz = z - 0.6 * nz;
+        const double r = sqrt(dx * dx + dy * dy + dz * dz);
+        u[(z * ny + y) * nx + x] = r < 0.2 * nx ? 100.0f : 0.0f;
+      }
+  memcpy(v, u, n * sizeof(float));
+  const float alpha = 0.1f;
+  for (int s = 0; s < steps; ++s) {
+    const double t0 = now();
+    for (int it = 0; it < iters; ++it) {
+      for (long z = 1; z < nz - 1; ++z)
+        for (long y = 1; y < ny - 1; ++y) {
+          const size_t row = (z * ny + y) * nx;
+          for (long x = 1; x < nx - 1; ++x) {
+            const size_t i = row + x;
+            v[i] = u[i] +
+                   alpha * (u[i - 1] + u[i + 1] + u[i - nx] + u[i + nx] + u[i - plane] + u[i + plane] - 6.0f * u[i]);
+          }
+        }
+      float* w = u;
+      u = v;
+      v = w;
+    }
+    const double t1 = now();
+    char path[4096];
+    snprintf(path, sizeof path, "%s/heat_%04d.raw", dir, s);
+    int ok = 1;
+    if (strcmp(mode, "write") == 0 || strcmp(mode, "pwrite-shuffled") == 0) {
+      const int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd < 0) return 1;
+      for (long k = 0; k < nz && ok; ++k) {
+        /* 7 is coprime with most depths: a permutation that jumps about */
+        const long z = strcmp(mode, "write") == 0 || nz % 7 == 0 ? k : (k * 7) % nz;
+        const char* p = (const char*)(u + z * plane);
+        const size_t bytes = plane * sizeof(float);
+        const ssize_t w = strcmp(mode, "write") == 0 ? write(fd, p, bytes) : pwrite(fd, p, bytes, z * bytes);
+        ok = w == (ssize_t)bytes;
+      }
+      ok = close(fd) == 0 && ok;
+    } else {
+      FILE* f = fopen(path, "wb");
+      if (!f) return 1;
+      if (strcmp(mode, "header") == 0) {
+        char header[64];
+        memset(header, ' ', sizeof header);
+        snprintf(header, sizeof header, "heat_sim step %d %ldx%ldx%ld float32", s, nx, ny, nz);
+        header[63] = '\n';
+        ok = fwrite(header, 1, sizeof header, f) == sizeof header;
+      }
+      if (strcmp(mode, "rows") == 0) {
+        for (size_t r = 0; r < n / nx && ok; ++r) ok = fwrite(u + r * nx, sizeof(float), nx, f) == (size_t)nx;
+      } else {
+        ok = ok && fwrite(u, sizeof(float), n, f) == n;
+      }
+      ok = fclose(f) == 0 && ok;
+    }
+    const double t2 = now();
+    if (!ok) {
+      fprintf(stderr, "heat_sim: writing %s failed\n", path);
+      return 1;
+    }
+    printf("step %d compute_s %.6f write_s %.6f\n", s, t1 - t0, t2 - t1);
+    fflush(stdout);
+  }
+  free(u);
+  free(v);
+  return 0;
+}

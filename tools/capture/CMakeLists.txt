@@ -1,0 +1,15 @@
+# libbrick_capture.so (LD_PRELOAD interposer) and brick-capture (its launcher): an unmodified
+# program's raw dumps become .brick files as it writes them, through brickfmt/stream.h.
+set(BRICK_CAPTURE_CORE capture_config.cpp reorder_buffer.cpp)
+add_library(brick_capture SHARED interpose.cpp capture_stdio.cpp capture_runtime.cpp capture_log.cpp
+            ${BRICK_CAPTURE_CORE})
+target_link_libraries(brick_capture PRIVATE brickfmt ${CMAKE_DL_LIBS} Threads::Threads)
+# The interposer defines open, write, ...: no fortified inline wrappers around them here.
+target_compile_options(brick_capture PRIVATE ${BRICKFMT_WARNINGS} -U_FORTIFY_SOURCE)
+set_target_properties(brick_capture PROPERTIES OUTPUT_NAME brick_capture INSTALL_RPATH "$ORIGIN")
+install(TARGETS brick_capture LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+add_executable(brick-capture brick_capture_main.cpp elf_check.cpp ${BRICK_CAPTURE_CORE})
+target_link_libraries(brick-capture PRIVATE brickfmt)
+target_compile_options(brick-capture PRIVATE ${BRICKFMT_WARNINGS})
+install(TARGETS brick-capture RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
