@@ -14,6 +14,10 @@ target_link_libraries(brickfmt_tests PRIVATE gdcmMSFF gdcmDSED gdcmCommon)
 # The renderer tests render through brick-view's library.
 target_link_libraries(brickfmt_tests PRIVATE brick_render brick_bench_core)
 target_sources(brickfmt_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/converter/metadata_privacy.cpp)
+# The capture interposer's pure parts (tools/capture): configuration and reordering.
+target_sources(brickfmt_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/capture/capture_config.cpp
+                                      ${PROJECT_SOURCE_DIR}/tools/capture/reorder_buffer.cpp)
+target_include_directories(brickfmt_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/capture)
 target_include_directories(brickfmt_tests PRIVATE ${XXHASH_INCLUDE_DIRS} ${ZFP_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${PROJECT_SOURCE_DIR}/tools/converter ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(brickfmt_tests PRIVATE ${BRICKFMT_WARNINGS})
 gtest_discover_tests(brickfmt_tests DISCOVERY_TIMEOUT 60)
@@ -30,3 +34,4 @@ add_test(NAME cli_tools COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
 
 # brick-serve and brick-export (tools/serve, tools/export).
 add_subdirectory(serve)
+add_subdirectory(insitu)

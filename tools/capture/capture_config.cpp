@@ -81,8 +81,9 @@ brickfmt::Result<CaptureConfig> parse_capture_config(const std::string& text) {
   if (c.pattern.empty()) return brickfmt::invalid_argument("BRICK_CAPTURE needs pattern= (e.g. pattern=out_*.raw)");
   if (!dims) return brickfmt::invalid_argument("BRICK_CAPTURE needs dims=X,Y,Z");
   if (!c.type_set) return brickfmt::invalid_argument("BRICK_CAPTURE needs type= (u8 ... f64)");
-  std::uint64_t bytes = 0;
-  if (__builtin_mul_overflow(brickfmt::product(c.dims), brickfmt::voxel_type_size(c.type) * c.components, &bytes)) {
+  std::uint64_t bytes = brickfmt::voxel_type_size(c.type) * c.components;
+  if (__builtin_mul_overflow(bytes, c.dims[0], &bytes) || __builtin_mul_overflow(bytes, c.dims[1], &bytes) ||
+      __builtin_mul_overflow(bytes, c.dims[2], &bytes)) {
     return brickfmt::invalid_argument("BRICK_CAPTURE dims: the volume is larger than 2^64 bytes");
   }
   if (!threads) c.stream_options.emplace_back("threads", "1");  // one helper thread by default
