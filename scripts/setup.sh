@@ -15,6 +15,7 @@ packages=(
   fonts-dejavu-core                                    # the font brick-bench labels its charts with
   libgdcm-dev libgdcm-tools python3-pydicom dcmtk   # DICOM importer; gdcmconv/gdcmraw, dcmdrle and pydicom's real DICOM files, for the tests
   libmicrohttpd-dev                                 # brick-serve's HTTP/1.1 server
+  gfortran                                          # the streaming writer's Fortran module, tested from Fortran
   python3-numpy python3-zarr python3-fsspec python3-aiohttp   # the web views read by zarr-python (over HTTP) in the tests
 )
 

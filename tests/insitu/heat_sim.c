@@ -7,7 +7,8 @@
  *     write            open/write/close, one write per z slice
  *     pwrite-shuffled  open/pwrite, z slices in a scrambled order (out-of-order writes)
  *     header           a 64-byte text header, then the field (captured with offset=64)
- * Prints "step K compute_s W write_s" per step on stdout; exit 0, or 1 if a write fails. */
+ * Prints "step K compute_s C write_s W cpu_s T" per step on stdout (wall seconds computing and
+ * writing, and this thread's CPU seconds for both); exit 0, or 1 if a write fails. */
 #include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
@@ -16,11 +17,14 @@
 #include <time.h>
 #include <unistd.h>
 
-static double now(void) {
+static double clock_s(clockid_t id) {
   struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
+  clock_gettime(id, &t);
   return t.tv_sec + 1e-9 * t.tv_nsec;
 }
+static double now(void) { return clock_s(CLOCK_MONOTONIC); }
+/* This thread's CPU time: what the capture costs the simulation itself, whatever the load. */
+static double cpu(void) { return clock_s(CLOCK_THREAD_CPUTIME_ID); }
 
 int main(int argc, char** argv) {
   if (argc < 7) {
@@ -45,7 +49,7 @@ int main(int argc, char** argv) {
   memcpy(v, u, n * sizeof(float));
   const float alpha = 0.1f;
   for (int s = 0; s < steps; ++s) {
-    const double t0 = now();
+    const double t0 = now(), c0 = cpu();
     for (int it = 0; it < iters; ++it) {
       for (long z = 1; z < nz - 1; ++z)
         for (long y = 1; y < ny - 1; ++y) {
@@ -93,12 +97,12 @@ int main(int argc, char** argv) {
       }
       ok = fclose(f) == 0 && ok;
     }
-    const double t2 = now();
+    const double t2 = now(), c2 = cpu();
     if (!ok) {
       fprintf(stderr, "heat_sim: writing %s failed\n", path);
       return 1;
     }
-    printf("step %d compute_s %.6f write_s %.6f\n", s, t1 - t0, t2 - t1);
+    printf("step %d compute_s %.6f write_s %.6f cpu_s %.6f\n", s, t1 - t0, t2 - t1, c2 - c0);
     fflush(stdout);
   }
   free(u);

@@ -19,7 +19,9 @@ TEST(CaptureConfig, ParsesTheCaptureKeysAndPassesTheRestToTheStream) {
   EXPECT_EQ(c->type, brickfmt::VoxelType::kF32);
   EXPECT_EQ(c->offset, 1024u);
   EXPECT_FALSE(c->passthrough);
-  EXPECT_EQ(c->reorder, 1u << 20);
+  EXPECT_EQ(c->reorder_limit(), 1u << 20);
+  EXPECT_EQ(parse_capture_config("pattern=a;dims=1,1,1;type=u8")->reorder_limit(), ~std::uint64_t{0});  // tee: ranges
+  EXPECT_EQ(parse_capture_config("pattern=a;dims=1,1,1;type=u8;passthrough=0")->reorder_limit(), 64u << 20);
   EXPECT_EQ(c->volume_bytes(), 256ull * 256 * 128 * 4);
   EXPECT_EQ(c->stream_option_list(), "codec=zstd:1;brick=32;threads=1;");  // one helper thread by default
   EXPECT_EQ(parse_capture_config("pattern=a;dims=1,1,1;type=u8;threads=4")->stream_option_list(), "threads=4;");
@@ -57,8 +59,14 @@ TEST(CaptureConfig, MatchesNamesAndNamesOutputs) {
 std::vector<std::byte> feed(ReorderBuffer& rb, const std::vector<std::byte>& file,
                             const std::vector<std::pair<std::size_t, std::size_t>>& order, brickfmt::Status* last) {
   std::vector<std::byte> out;
-  auto sink = [&](const std::byte* p, std::size_t n) {
-    out.insert(out.end(), p, p + n);
+  auto sink = [&](std::uint64_t at, const std::byte* p, std::size_t n) {
+    EXPECT_EQ(at, out.size());
+    if (p) {
+      out.insert(out.end(), p, p + n);
+    } else {  // a range held without its bytes: they are in the file, after the header
+      out.insert(out.end(), file.begin() + 64 + static_cast<std::ptrdiff_t>(at),
+                 file.begin() + 64 + static_cast<std::ptrdiff_t>(at + n));
+    }
     return brickfmt::Status::ok();
   };
   for (auto [at, n] : order) {
@@ -81,7 +89,7 @@ TEST(ReorderBuffer, DeliversVoxelBytesInOrderWhateverTheWriteOrder) {
       at += n;
     }
     std::shuffle(pieces.begin(), pieces.end(), rng);
-    ReorderBuffer rb(64, 1000, 1000);
+    ReorderBuffer rb(64, 1000, 1000, /*keep_bytes=*/trial % 2 == 0);
     brickfmt::Status st;
     EXPECT_EQ(feed(rb, file, pieces, &st), volume);
     EXPECT_TRUE(st.is_ok()) << st.message();
@@ -94,7 +102,7 @@ TEST(ReorderBuffer, LaterWritesWinWhereHeldWritesOverlap) {
   std::vector<std::byte> a(100, std::byte{1}), b(100, std::byte{2});
   ReorderBuffer rb(0, 100, 100);
   std::vector<std::byte> out;
-  auto sink = [&](const std::byte* p, std::size_t n) {
+  auto sink = [&](std::uint64_t, const std::byte* p, std::size_t n) {
     out.insert(out.end(), p, p + n);
     return brickfmt::Status::ok();
   };
@@ -108,7 +116,7 @@ TEST(ReorderBuffer, LaterWritesWinWhereHeldWritesOverlap) {
 
 TEST(ReorderBuffer, RefusesRewritesAndHoldingTooMuch) {
   std::vector<std::byte> d(100, std::byte{9});
-  auto sink = [](const std::byte*, std::size_t) { return brickfmt::Status::ok(); };
+  auto sink = [](std::uint64_t, const std::byte*, std::size_t) { return brickfmt::Status::ok(); };
   ReorderBuffer rb(10, 100, 30);
   EXPECT_TRUE(rb.write(0, d.data(), 5, sink).is_ok());   // all header: ignored
   EXPECT_TRUE(rb.write(0, d.data(), 40, sink).is_ok());  // header + voxel bytes 0..29
@@ -132,7 +140,7 @@ TEST(ReorderBuffer, RefusesRewritesAndHoldingTooMuch) {
 TEST(ReorderBuffer, ASinkErrorStopsTheWrite) {
   std::vector<std::byte> d(10);
   ReorderBuffer rb(0, 10, 10);
-  auto broken = [](const std::byte*, std::size_t) { return brickfmt::io_error("queue gone"); };
+  auto broken = [](std::uint64_t, const std::byte*, std::size_t) { return brickfmt::io_error("queue gone"); };
   EXPECT_EQ(rb.write(0, d.data(), 10, broken).code(), brickfmt::ErrorCode::kIo);
 }
 

@@ -3,6 +3,9 @@
 // and failure gives one clear status and leaves no file; the series manifest is exact.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <fstream>
 #include <random>
 
@@ -304,6 +307,41 @@ TEST(StreamWriter, QueueIsBoundedAndMetadataIsAdded) {
   ASSERT_TRUE(r.is_ok());
   ASSERT_NE(find_metadata(r->description().volume.metadata, "units"), nullptr);
   EXPECT_EQ(*find_metadata(r->description().volume.metadata, "units"), "kelvin");
+}
+
+TEST(StreamWriter, FileRangesAreReadBackByTheWorkerAndAShortFileFailsTheStep) {
+  TempDir dir;
+  const brickfmt_volume vol{{50, 40, 30}, BRICKFMT_I16, 1, {0, 0, 0}, {0, 0, 0}};
+  const VolumeDesc desc{{50, 40, 30}, VoxelType::kI16, 1, {1, 1, 1}, {0, 0, 0}, {}};
+  const auto d = field(desc.dims, 2, 11);
+  {
+    std::ofstream raw(dir.file("dump.raw"), std::ios::binary);
+    raw.write("HEADER", 6);
+    raw.write(reinterpret_cast<const char*>(d.data()), static_cast<std::streamsize>(d.size()));
+  }
+  const int fd = ::open(dir.file("dump.raw").c_str(), O_RDONLY);
+  ASSERT_GE(fd, 0);
+  Stream st;
+  ASSERT_EQ(open_stream(st, dir.file("r_%d.brick"), vol, "queue=2MiB"), BRICKFMT_OK);
+  for (std::uint64_t at = 0; at < d.size(); at += 7777) {
+    const std::uint64_t n = std::min<std::uint64_t>(7777, d.size() - at);
+    ASSERT_EQ(brickfmt_stream_put_file(st.s, fd, 6 + at, n), BRICKFMT_OK) << brickfmt_stream_last_error();
+  }
+  ::close(fd);  // the stream reads through its own duplicate
+  ASSERT_EQ(brickfmt_stream_wait(st.s), BRICKFMT_OK) << brickfmt_stream_last_error();
+  EXPECT_EQ(file_bytes(dir.file("r_0.brick")), converted(desc, d, "", dir.file("ref.brick")));
+  // Bytes past the file's end: the step fails as the worker meets them, no file.
+  const int short_fd = ::open(dir.file("dump.raw").c_str(), O_RDONLY);
+  const int put = brickfmt_stream_put_file(st.s, short_fd, 1000, d.size());  // the worker may be that quick
+  const std::string put_error = brickfmt_stream_last_error();
+  ::close(short_fd);
+  const int waited = brickfmt_stream_wait(st.s);
+  EXPECT_EQ(put == BRICKFMT_IO_ERROR ? waited : put, BRICKFMT_OK);
+  EXPECT_EQ(put == BRICKFMT_IO_ERROR ? put : waited, BRICKFMT_IO_ERROR);
+  const std::string error = put == BRICKFMT_IO_ERROR ? put_error : brickfmt_stream_last_error();
+  EXPECT_NE(error.find("shorter"), std::string::npos) << error;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("r_1.brick")));
+  EXPECT_EQ(brickfmt_stream_put_file(st.s, -1, 0, 10), BRICKFMT_INVALID_ARGUMENT);
 }
 
 TEST(StepPattern, FormatsOneIntegerAndNamesTheManifest) {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,13 +24,18 @@ struct CaptureConfig {
   std::uint32_t components = 1;
   brickfmt::Vec3d spacing{1, 1, 1};
   brickfmt::Vec3d origin{0, 0, 0};
-  std::uint64_t offset = 0;                         // header bytes before the voxels (brick-convert --offset)
-  bool passthrough = true;                          // also write the raw file (a tee); false: only the .brick
-  std::string dir;                                  // where the .brick files go (default: beside each raw file)
-  std::string series;                               // the manifest (default: DIR/<pattern's prefix>.series.json)
-  std::string log;                                  // append messages here (default: stderr)
-  std::uint64_t reorder = std::uint64_t{64} << 20;  // out-of-order bytes held until contiguous
-  bool verbose = false;                             // one line per captured file, and a summary at exit
+  std::uint64_t offset = 0;  // header bytes before the voxels (brick-convert --offset)
+  bool passthrough = true;   // also write the raw file (a tee); false: only the .brick
+  std::string dir;           // where the .brick files go (default: beside each raw file)
+  std::string series;        // the manifest (default: DIR/<pattern's prefix>.series.json)
+  std::string log;           // append messages here (default: stderr)
+  // Out-of-order bytes held until contiguous. Unset: 64 MiB with passthrough=0 (held in
+  // memory), no limit with the tee (only their ranges are held: the bytes are in the file).
+  std::optional<std::uint64_t> reorder;
+  std::uint64_t reorder_limit() const {
+    return reorder ? *reorder : passthrough ? ~std::uint64_t{0} : std::uint64_t{64} << 20;
+  }
+  bool verbose = false;  // one line per captured file, and a summary at exit
   // Streaming-writer options, in order (threads=1 unless given: one helper thread).
   std::vector<std::pair<std::string, std::string>> stream_options;
 

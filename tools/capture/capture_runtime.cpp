@@ -260,7 +260,9 @@ int Runtime::open_file(int dirfd, const char* path, int flags, mode_t mode, cons
     return fd;
   }
   (void)mode;
-  active_ = new Capture(*this, resolved, brick, (flags & O_APPEND) != 0, passthrough);
+  // The tee's bytes are read back from the file by the helper: the program's thread copies nothing.
+  const int read_fd = passthrough ? BRICK_REAL(open)(resolved.c_str(), O_RDONLY | O_CLOEXEC) : -1;
+  active_ = new Capture(*this, resolved, brick, (flags & O_APPEND) != 0, passthrough, read_fd);
   opened_.fetch_add(1);
   track(fd, active_);
   if (config_.verbose) log_line("capturing " + resolved + " -> " + brick);
@@ -319,13 +321,16 @@ void Runtime::at_exit() {
 // ---------------------------------------------------------------------------------------
 // Capture
 
-Capture::Capture(Runtime& runtime, std::string raw_path, std::string brick_path, bool append, bool passthrough)
+Capture::Capture(Runtime& runtime, std::string raw_path, std::string brick_path, bool append, bool passthrough,
+                 int read_fd)
     : runtime_(runtime),
       raw_path_(std::move(raw_path)),
       brick_path_(std::move(brick_path)),
       append_(append),
       passthrough_(passthrough),
-      reorder_(runtime.config().offset, runtime.config().volume_bytes(), runtime.config().reorder) {}
+      reorder_(runtime.config().offset, runtime.config().volume_bytes(), runtime.config().reorder_limit(),
+               /*keep_bytes=*/read_fd < 0),
+      read_fd_(read_fd) {}
 
 void Capture::fail(const std::string& why) {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -348,17 +353,20 @@ void Capture::feed(std::uint64_t offset, const void* data, std::size_t bytes) {
   const std::uint64_t volume = runtime_.config().volume_bytes();
   // The volume's last byte is held back until the file is closed: the step's file is made
   // only once nothing can change the raw file any more (a rewrite would be refused first).
-  auto sink = [&](const std::byte* p, std::size_t n) -> brickfmt::Status {
+  // The tee hands on ranges of the raw file (read back by the helper from the page cache);
+  // passthrough=0 has no file, and copies.
+  const std::uint64_t header = runtime_.config().offset;
+  auto sink = [&](std::uint64_t at, const std::byte* p, std::size_t n) -> brickfmt::Status {
     std::size_t put = n;
-    if (reorder_.handed_on() + n == volume) {
-      last_ = p[n - 1];
+    if (at + n == volume) {
+      if (p) last_ = p[n - 1];
       have_last_ = true;
       put = n - 1;
     }
-    if (put && brickfmt_stream_put_bytes(s, p, put, BRICKFMT_STREAM_COPY) != BRICKFMT_OK) {
-      return brickfmt::io_error(brickfmt_stream_last_error());
-    }
-    return brickfmt::Status::ok();
+    const int rc = put == 0        ? BRICKFMT_OK
+                   : read_fd_ >= 0 ? brickfmt_stream_put_file(s, read_fd_, header + at, put)
+                                   : brickfmt_stream_put_bytes(s, p, put, BRICKFMT_STREAM_COPY);
+    return rc == BRICKFMT_OK ? brickfmt::Status::ok() : brickfmt::io_error(brickfmt_stream_last_error());
   };
   const brickfmt::Status st = reorder_.write(offset, static_cast<const std::byte*>(data), bytes, sink);
   if (!st) fail_locked(st.message());
@@ -579,7 +587,8 @@ void Capture::finish(std::int64_t file_size) {
                   std::to_string(volume) + " (" + std::to_string(reorder_.held()) +
                   " more held out of order); the configuration says dims/type/components/offset give " +
                   std::to_string(header + volume) + " bytes");
-    } else if (!s || brickfmt_stream_put_bytes(s, &last_, 1, BRICKFMT_STREAM_COPY) != BRICKFMT_OK) {
+    } else if (!s || (read_fd_ >= 0 ? brickfmt_stream_put_file(s, read_fd_, header + volume - 1, 1)
+                                    : brickfmt_stream_put_bytes(s, &last_, 1, BRICKFMT_STREAM_COPY)) != BRICKFMT_OK) {
       fail_locked(s ? brickfmt_stream_last_error() : "the capture ended");
     } else {
       if (extent_ > header + volume) {
@@ -593,6 +602,8 @@ void Capture::finish(std::int64_t file_size) {
   }
   if (failed_) runtime_.count(false);
   finished_ = true;
+  if (read_fd_ >= 0) BRICK_REAL(close)(read_fd_);  // the stream reads through its own duplicate
+  read_fd_ = -1;
 }
 
 }  // namespace brickcapture

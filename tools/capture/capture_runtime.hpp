@@ -29,7 +29,9 @@ bool in_forked_child();
 
 class Capture {
  public:
-  Capture(Runtime& runtime, std::string raw_path, std::string brick_path, bool append, bool passthrough);
+  // `read_fd`: the tee's own read-only descriptor on the raw file, whose bytes the stream
+  // reads back itself (nothing is copied on the program's thread); -1: bytes are copied.
+  Capture(Runtime& runtime, std::string raw_path, std::string brick_path, bool append, bool passthrough, int read_fd);
 
   // The hooks' work on a captured descriptor; each returns what the program's call returns
   // (errno set as the C library sets it).
@@ -71,6 +73,7 @@ class Capture {
   std::uint64_t sized_ = 0;     // the largest size set by ftruncate/posix_fallocate
   bool have_last_ = false;      // the volume's last byte, held back until close (see capture_runtime.cpp)
   std::byte last_{};
+  int read_fd_ = -1;
 };
 
 class Runtime {

@@ -9,35 +9,37 @@ void ReorderBuffer::cut_out(std::uint64_t begin, std::uint64_t end) {
   auto it = pieces_.lower_bound(begin);
   if (it != pieces_.begin()) --it;
   while (it != pieces_.end() && it->first < end) {
-    const std::uint64_t s = it->first, e = s + it->second.size();
+    const std::uint64_t s = it->first, e = s + it->second.length;
     if (e <= begin) {
       ++it;
       continue;
     }
-    std::vector<std::byte> bytes = std::move(it->second);
+    Piece piece = std::move(it->second);
     it = pieces_.erase(it);
-    held_ -= bytes.size();
-    if (s < begin) {  // keep the part before
-      std::vector<std::byte> head(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(begin - s));
-      held_ += head.size();
-      pieces_.emplace(s, std::move(head));
-    }
-    if (e > end) {  // and the part after
-      std::vector<std::byte> tail(bytes.begin() + static_cast<std::ptrdiff_t>(end - s), bytes.end());
-      held_ += tail.size();
-      it = pieces_.emplace(end, std::move(tail)).first;
-      ++it;
-    }
+    held_ -= piece.length;
+    auto part = [&](std::uint64_t from, std::uint64_t to) {  // [from, to) of the piece, kept
+      Piece p;
+      p.length = to - from;
+      if (!piece.bytes.empty()) {
+        p.bytes.assign(piece.bytes.begin() + static_cast<std::ptrdiff_t>(from - s),
+                       piece.bytes.begin() + static_cast<std::ptrdiff_t>(to - s));
+      }
+      held_ += p.length;
+      return pieces_.emplace(from, std::move(p)).first;
+    };
+    if (s < begin) part(s, begin);              // keep the part before
+    if (e > end) it = std::next(part(end, e));  // and the part after
   }
 }
 
 brickfmt::Status ReorderBuffer::drain(const Sink& sink) {
   while (!pieces_.empty() && pieces_.begin()->first == next_) {
-    std::vector<std::byte> bytes = std::move(pieces_.begin()->second);
+    Piece piece = std::move(pieces_.begin()->second);
     pieces_.erase(pieces_.begin());
-    held_ -= bytes.size();
-    BRICKFMT_RETURN_IF_ERROR(sink(bytes.data(), bytes.size()));
-    next_ += bytes.size();
+    held_ -= piece.length;
+    BRICKFMT_RETURN_IF_ERROR(
+        sink(next_, piece.bytes.empty() ? nullptr : piece.bytes.data(), static_cast<std::size_t>(piece.length)));
+    next_ += piece.length;
   }
   return brickfmt::Status::ok();
 }
@@ -58,7 +60,7 @@ brickfmt::Status ReorderBuffer::write(std::uint64_t file_offset, const std::byte
   }
   cut_out(begin, end);  // this write is newer than anything held there
   if (begin == next_) {
-    BRICKFMT_RETURN_IF_ERROR(sink(data, end - begin));
+    BRICKFMT_RETURN_IF_ERROR(sink(begin, data, end - begin));
     next_ = end;
     return drain(sink);
   }
@@ -68,7 +70,10 @@ brickfmt::Status ReorderBuffer::write(std::uint64_t file_offset, const std::byte
         " bytes ahead of the next contiguous byte " + std::to_string(next_) +
         "; holding it would keep more than reorder=" + std::to_string(limit_) + " bytes out of order");
   }
-  pieces_.emplace(begin, std::vector<std::byte>(data, data + (end - begin)));
+  Piece p;
+  p.length = end - begin;
+  if (keep_bytes_) p.bytes.assign(data, data + (end - begin));
+  pieces_.emplace(begin, std::move(p));
   held_ += end - begin;
   return brickfmt::Status::ok();
 }

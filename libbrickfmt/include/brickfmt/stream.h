@@ -159,6 +159,17 @@ BRICKFMT_STREAM_API int brickfmt_stream_put_slab(brickfmt_stream* stream, uint64
 BRICKFMT_STREAM_API int brickfmt_stream_put_bytes(brickfmt_stream* stream, const void* data, uint64_t nbytes,
                                                   unsigned flags);
 
+/* Puts the step's next nbytes bytes as bytes [offset, offset + nbytes) of the file open as
+ * fd (readable, seekable), without copying them: the worker reads them (pread) when the
+ * builder needs them, through a duplicate of fd it closes once the step is built — so fd
+ * may be closed after the step's last put, but those bytes of the file must not change
+ * before the step is written. For a program that has just written its volume to a file
+ * (the capture interposer's tee): the bytes come back from the page cache, and the writing
+ * thread copies nothing. Bytes not yet read count against queue= like copied ones.
+ * Errors: as put_bytes; BRICKFMT_IO_ERROR when the bytes cannot be read (reported by the
+ * step, as a build error). */
+BRICKFMT_STREAM_API int brickfmt_stream_put_file(brickfmt_stream* stream, int fd, uint64_t offset, uint64_t nbytes);
+
 /* Puts a block: voxels [origin, origin + extent) per axis, x fastest, dense. Today a block
  * must span the whole x-y plane (origin x = y = 0, extent x, y = dims x, y) and start at the
  * next slice — it is then a slab. Any other block (a rank's box of a domain decomposition)

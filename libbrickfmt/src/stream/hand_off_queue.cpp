@@ -1,6 +1,9 @@
 #include "stream/hand_off_queue.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstring>
 
@@ -12,7 +15,8 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 }  // namespace
 
 HandOffQueue::HandOffQueue(std::uint64_t capacity)
-    : max_blocks_(std::max<std::size_t>(2, static_cast<std::size_t>((capacity + kBlockBytes - 1) / kBlockBytes))) {}
+    : max_blocks_(std::max<std::size_t>(2, static_cast<std::size_t>((capacity + kBlockBytes - 1) / kBlockBytes))),
+      capacity_(max_blocks_ * kBlockBytes) {}
 
 void HandOffQueue::push(Segment s) {
   if (s.kind == Kind::kData) {
@@ -95,6 +99,26 @@ void HandOffQueue::push_borrow(std::uint64_t step, const std::byte* data, std::s
   }
 }
 
+void HandOffQueue::push_file(std::uint64_t step, int fd, std::uint64_t offset, std::uint64_t bytes, double* waited) {
+  while (bytes > 0) {
+    const std::uint64_t n = std::min<std::uint64_t>(bytes, kBlockBytes);
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (shut_down_) return;
+    if (waiting_ + n > capacity_) {  // the worker is that far behind: wait for it
+      const auto t = std::chrono::steady_clock::now();
+      producer_cv_.wait(lock, [&] { return shut_down_ || waiting_ + n <= capacity_; });
+      if (waited) *waited += seconds_since(t);
+      if (shut_down_) return;
+    }
+    Segment s{Kind::kData, step, nullptr, static_cast<std::size_t>(n)};
+    s.fd = fd;
+    s.offset = offset;
+    push(s);
+    offset += n;
+    bytes -= n;
+  }
+}
+
 void HandOffQueue::shut_down() {
   std::lock_guard<std::mutex> lock(mutex_);
   shut_down_ = true;
@@ -113,6 +137,7 @@ void HandOffQueue::pop_front() {
   Segment& s = fifo_.front();
   if (s.kind == Kind::kData) {
     waiting_ -= s.size;
+    if (s.fd >= 0) producer_cv_.notify_all();  // room for more file bytes
     if (s.block) release(s.block);
     if (s.borrow_done) {
       *s.borrow_done = true;
@@ -136,7 +161,8 @@ std::optional<std::uint64_t> HandOffQueue::next_step() {
   }
 }
 
-HandOffQueue::Pull HandOffQueue::pull(std::uint64_t step, std::span<std::byte> out, std::size_t* filled) {
+HandOffQueue::Pull HandOffQueue::pull(std::uint64_t step, std::span<std::byte> out, std::size_t* filled,
+                                      int* read_errno) {
   *filled = 0;
   std::unique_lock<std::mutex> lock(mutex_);
   while (*filled < out.size()) {
@@ -147,6 +173,29 @@ HandOffQueue::Pull HandOffQueue::pull(std::uint64_t step, std::span<std::byte> o
     if (s.kind == Kind::kEnd) return Pull::kStepEnded;
     if (s.kind == Kind::kAbandon) return Pull::kStepAbandoned;
     const std::size_t n = std::min(out.size() - *filled, s.size - s.read);
+    if (s.fd >= 0) {
+      // A file's bytes: read by this thread, outside the lock (the producer never touches
+      // a pushed segment).
+      const int fd = s.fd;
+      const std::uint64_t at = s.offset + s.read;
+      lock.unlock();
+      std::size_t got = 0;
+      while (got < n) {
+        const ssize_t r = ::pread(fd, out.data() + *filled + got, n - got, static_cast<off_t>(at + got));
+        if (r < 0 && errno == EINTR) continue;
+        if (r <= 0) {
+          *read_errno = r < 0 ? errno : 0;  // 0: the file is shorter than the bytes put
+          lock.lock();
+          return Pull::kReadFailed;
+        }
+        got += static_cast<std::size_t>(r);
+      }
+      lock.lock();
+      *filled += n;
+      s.read += n;
+      if (s.read == s.size) pop_front();
+      continue;
+    }
     const std::byte* from = s.data + s.read;
     if (s.borrow_done) {
       // Borrowed bytes are read under the lock: the producer's buffer is valid only while

@@ -1,7 +1,8 @@
 // The bounded hand-off between the threads that put a step's bytes and the stream's
 // worker, whose builder pulls them slice by slice in z order. Copied bytes live in
-// recycled 1 MiB blocks (at most `capacity` bytes of them: a full queue blocks the
-// producer — back-pressure); borrowed bytes are read straight from the caller's buffer
+// recycled 1 MiB blocks; bytes of a file are read by the worker itself (pread) when the
+// builder needs them; together at most `capacity` bytes wait — a full queue blocks the
+// producer (back-pressure). Borrowed bytes are read straight from the caller's buffer
 // while the caller waits. Step boundaries travel in the same FIFO as the bytes.
 #pragma once
 
@@ -29,16 +30,20 @@ class HandOffQueue {
   void push_step_start(std::uint64_t step);
   void push_copy(std::uint64_t step, const std::byte* data, std::size_t bytes, double* waited);
   void push_borrow(std::uint64_t step, const std::byte* data, std::size_t bytes, double* waited);
+  // Bytes [offset, offset + bytes) of the file open as `fd` (which must stay open until
+  // they are pulled).
+  void push_file(std::uint64_t step, int fd, std::uint64_t offset, std::uint64_t bytes, double* waited);
   void push_step_end(std::uint64_t step, bool abandoned);
   // Wakes both sides for good: pulls return kShutdown, pushes return at once.
   void shut_down();
 
   // Consumer side (the worker).
-  enum class Pull { kFilled, kStepEnded, kStepAbandoned, kShutdown };
+  enum class Pull { kFilled, kStepEnded, kStepAbandoned, kShutdown, kReadFailed };
   // The next step that starts (its start marker is consumed), or nullopt after shut_down.
   std::optional<std::uint64_t> next_step();
-  // Fills `out` with the step's next bytes; anything but kFilled leaves `*filled` short.
-  Pull pull(std::uint64_t step, std::span<std::byte> out, std::size_t* filled);
+  // Fills `out` with the step's next bytes; anything but kFilled leaves `*filled` short
+  // (kReadFailed: a file's bytes could not be read; `*read_errno` says why).
+  Pull pull(std::uint64_t step, std::span<std::byte> out, std::size_t* filled, int* read_errno);
   // Discards the rest of the step up to and including its end marker (waits for it).
   // Returns how it ended: kStepEnded, kStepAbandoned or kShutdown.
   Pull finish_step(std::uint64_t step);
@@ -61,6 +66,8 @@ class HandOffQueue {
     std::size_t read = 0;
     Block* block = nullptr;       // copied bytes: the block they live in
     bool* borrow_done = nullptr;  // borrowed bytes: set when read, under the lock
+    int fd = -1;                  // a file's bytes: data is null, `offset` is in the file
+    std::uint64_t offset = 0;
   };
 
   void release(Block* block);  // with the lock held
@@ -74,7 +81,7 @@ class HandOffQueue {
   std::vector<Block*> free_;
   Block* open_ = nullptr;  // the block the producer is filling
   std::size_t max_blocks_;
-  std::uint64_t waiting_ = 0, peak_ = 0;
+  std::uint64_t waiting_ = 0, peak_ = 0, capacity_;
   bool shut_down_ = false;
 };
 

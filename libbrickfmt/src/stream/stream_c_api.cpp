@@ -171,6 +171,13 @@ int brickfmt_stream_put_bytes(brickfmt_stream* stream, const void* data, uint64_
   });
 }
 
+int brickfmt_stream_put_file(brickfmt_stream* stream, int fd, uint64_t offset, uint64_t nbytes) {
+  return guarded("brickfmt_stream_put_file", [&] {
+    if (!stream) return fail(BRICKFMT_INVALID_ARGUMENT, "put_file: no stream");
+    return report(stream->writer->put_file(fd, offset, nbytes));
+  });
+}
+
 int brickfmt_stream_put_block(brickfmt_stream* stream, const uint64_t origin[3], const uint64_t extent[3],
                               const void* data, uint64_t nbytes, unsigned flags) {
   return guarded("brickfmt_stream_put_block", [&] {

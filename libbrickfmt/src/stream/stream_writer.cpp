@@ -1,9 +1,12 @@
 #include "stream/stream_writer.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include "brickfmt/version.hpp"
@@ -34,9 +37,14 @@ class QueueSource final : public SlabSource {
   const VolumeDesc& describe() const override { return volume_; }
   Status read_slab(std::uint64_t z0, std::uint64_t nz, std::span<std::byte> out) override {
     std::size_t filled = 0;
-    switch (queue_.pull(seq_, out, &filled)) {
+    int read_errno = 0;
+    switch (queue_.pull(seq_, out, &filled, &read_errno)) {
       case HandOffQueue::Pull::kFilled:
         return Status::ok();
+      case HandOffQueue::Pull::kReadFailed:
+        return io_error("step " + std::to_string(step_) + ", slice " + std::to_string(z0) +
+                        ": the file its bytes were put from could not be read: " +
+                        (read_errno ? std::strerror(read_errno) : "it is shorter than the bytes put"));
       case HandOffQueue::Pull::kStepEnded: {
         const std::uint64_t plane = out.size() / nz;
         return corrupt("step " + std::to_string(step_) + " ended at slice " + std::to_string(z0 + filled / plane) +
@@ -169,6 +177,7 @@ Status StreamWriter::begin_step_locked(std::int64_t step, double time, const std
   }
   queue_.push_step_start(seq_);
   step_open_ = true;
+  step_files_.clear();
   any_step_ = true;
   step_index_ = last_step_index_ = step;
   step_done_bytes_ = 0;
@@ -190,11 +199,8 @@ Status StreamWriter::take_failure(std::uint64_t seq) {
   return Status::ok();
 }
 
-Status StreamWriter::put_bytes(const std::byte* data, std::uint64_t bytes, bool borrow) {
-  std::unique_lock<std::mutex> lock(api_mutex_);
+Status StreamWriter::before_put(std::uint64_t bytes) {
   if (closed_) return invalid_argument("the stream is closed");
-  if (bytes == 0) return Status::ok();
-  if (!data) return invalid_argument("put: no data (a null pointer)");
   if (!step_open_) BRICKFMT_RETURN_IF_ERROR(begin_implicit_step());
   {
     std::lock_guard<std::mutex> state(state_mutex_);
@@ -205,12 +211,10 @@ Status StreamWriter::put_bytes(const std::byte* data, std::uint64_t bytes, bool 
                             " has room for " + std::to_string(step_bytes_ - step_done_bytes_) + " more (" +
                             std::to_string(step_bytes_) + " in all)");
   }
-  double waited = 0;
-  if (borrow) {
-    queue_.push_borrow(seq_, data, bytes, &waited);
-  } else {
-    queue_.push_copy(seq_, data, bytes, &waited);
-  }
+  return Status::ok();
+}
+
+Status StreamWriter::after_put(std::uint64_t bytes, double waited) {
   producer_wait_.fetch_add(waited);
   step_done_bytes_ += bytes;
   bytes_in_.fetch_add(bytes);
@@ -223,6 +227,58 @@ Status StreamWriter::put_bytes(const std::byte* data, std::uint64_t bytes, bool 
   }
   std::lock_guard<std::mutex> state(state_mutex_);
   return take_failure(seq_);
+}
+
+Status StreamWriter::put_bytes(const std::byte* data, std::uint64_t bytes, bool borrow) {
+  std::lock_guard<std::mutex> lock(api_mutex_);
+  if (bytes == 0) return closed_ ? invalid_argument("the stream is closed") : Status::ok();
+  if (!data) return invalid_argument("put: no data (a null pointer)");
+  BRICKFMT_RETURN_IF_ERROR(before_put(bytes));
+  double waited = 0;
+  if (borrow) {
+    queue_.push_borrow(seq_, data, bytes, &waited);
+  } else {
+    queue_.push_copy(seq_, data, bytes, &waited);
+  }
+  return after_put(bytes, waited);
+}
+
+Status StreamWriter::put_file(int fd, std::uint64_t offset, std::uint64_t bytes) {
+  std::lock_guard<std::mutex> lock(api_mutex_);
+  if (bytes == 0) return closed_ ? invalid_argument("the stream is closed") : Status::ok();
+  if (fd < 0) return invalid_argument("put_file: descriptor " + std::to_string(fd) + " is not open");
+  BRICKFMT_RETURN_IF_ERROR(before_put(bytes));
+  if (offset > static_cast<std::uint64_t>(INT64_MAX) - bytes) {
+    return invalid_argument("put_file: offset " + std::to_string(offset) + " + " + std::to_string(bytes) +
+                            " bytes is past the largest file offset");
+  }
+  // The stream reads through a duplicate of its own, so the caller may close its descriptor
+  // after the step's last put: the duplicate lives until the step is built.
+  int dup = -1;
+  for (const auto& [from, to] : step_files_)
+    if (from == fd) dup = to;
+  if (dup < 0) {
+    dup = ::fcntl(fd, F_DUPFD_CLOEXEC, 0);
+    if (dup < 0) return io_error("put_file: descriptor " + std::to_string(fd) + ": " + std::strerror(errno));
+    step_files_.emplace_back(fd, dup);
+    std::lock_guard<std::mutex> state(state_mutex_);
+    files_[seq_].push_back(dup);
+  }
+  double waited = 0;
+  queue_.push_file(seq_, dup, offset, bytes, &waited);
+  return after_put(bytes, waited);
+}
+
+void StreamWriter::close_step_files(std::uint64_t seq) {
+  std::vector<int> fds;
+  {
+    std::lock_guard<std::mutex> state(state_mutex_);
+    auto it = files_.find(seq);
+    if (it == files_.end()) return;
+    fds = std::move(it->second);
+    files_.erase(it);
+  }
+  for (int fd : fds) ::close(fd);
 }
 
 Status StreamWriter::put_slab(std::uint64_t z0, std::uint64_t nz, const std::byte* data, std::uint64_t bytes,
@@ -399,6 +455,7 @@ void StreamWriter::run_worker() {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!report) note_failure(*seq, job, report.status());  // before draining: puts stop early
     const HandOffQueue::Pull ending = queue_.finish_step(*seq);
+    close_step_files(*seq);
     Status status = report ? record_step(job, *report) : Status::ok();
     if (!status.is_ok()) note_failure(*seq, job, status);
     std::lock_guard<std::mutex> state(state_mutex_);

@@ -50,6 +50,7 @@ class StreamWriter {
   Status set_metadata(const std::string& key, const std::string& value);
   Status begin_step(std::int64_t step, double time, const std::string* path);
   Status put_bytes(const std::byte* data, std::uint64_t bytes, bool borrow);
+  Status put_file(int fd, std::uint64_t offset, std::uint64_t bytes);
   Status put_slab(std::uint64_t z0, std::uint64_t nz, const std::byte* data, std::uint64_t bytes, bool borrow);
   Status put_block(const Vec3u& origin, const Vec3u& extent, const std::byte* data, std::uint64_t bytes, bool borrow);
   Status end_step();
@@ -86,7 +87,11 @@ class StreamWriter {
   Status write_manifest();                                        // the worker's (and open's) manifest_
   Status record_step(const Job& job, const BuildReport& report);  // worker: the manifest entry
   Status take_failure(std::uint64_t seq);
-  Status collect_failures(bool block);                                                // with state_mutex_ held
+  // With api_mutex_ held: the checks every put makes, and what follows the bytes.
+  Status before_put(std::uint64_t bytes);
+  Status after_put(std::uint64_t bytes, double waited);
+  void close_step_files(std::uint64_t seq);  // the worker: the step's duplicated descriptors
+  Status collect_failures(bool block);       // with state_mutex_ held
   Status begin_step_locked(std::int64_t step, double time, const std::string* path);  // api_mutex_ held
   Status begin_implicit_step();                                                       // api_mutex_ held
   void note_failure(std::uint64_t seq, const Job& job, const Status& status);
@@ -109,6 +114,7 @@ class StreamWriter {
   bool any_step_ = false;
   std::int64_t last_step_index_ = 0;
   std::uint64_t step_done_bytes_ = 0;
+  std::vector<std::pair<int, int>> step_files_;  // put_file: the caller's descriptor → the stream's duplicate
   std::atomic<double> producer_wait_{0};
   std::atomic<std::uint64_t> bytes_in_{0};
 
@@ -116,6 +122,7 @@ class StreamWriter {
   mutable std::mutex state_mutex_;
   std::condition_variable finished_cv_;
   std::map<std::uint64_t, Job> jobs_;
+  std::map<std::uint64_t, std::vector<int>> files_;  // duplicates to close once a step is built
   std::vector<Failure> failures_;
   std::uint64_t ended_ = 0, finished_ = 0;
   StreamStats worker_stats_;
