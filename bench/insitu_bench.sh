@@ -30,18 +30,21 @@ run() {  # run NAME [env...]: one simulation run in a fresh directory; appends "
   sync
   local t0 t1
   t0=$(date +%s.%N)
-  env "$@" "$heat" "$work/d" "$n" "$n" "$n" "$steps" "$iters" fwrite >"$work/steps.txt"
+  /usr/bin/time -f "%U %S" -o "$work/cpu.txt" env "$@" "$heat" "$work/d" "$n" "$n" "$n" "$steps" "$iters" fwrite \
+    >"$work/steps.txt"
   t1=$(date +%s.%N)
   local bytes
   bytes=$(du -cb "$work/d" | tail -1 | cut -f1)
-  python3 - "$name" "$t0" "$t1" "$bytes" "$work/steps.txt" >>"$work/runs" <<'PY'
+  python3 - "$name" "$t0" "$t1" "$bytes" "$work/steps.txt" "$work/cpu.txt" >>"$work/runs" <<'PY'
 import sys, statistics
-name, t0, t1, nbytes, path = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
+name, t0, t1, nbytes, path, cpu_path = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4]), sys.argv[5], sys.argv[6]
 rows = [l.split() for l in open(path)]
 step = [float(r[3]) + float(r[5]) for r in rows]
 write = [float(r[5]) for r in rows]
 cpu = [float(r[7]) for r in rows]
-print(name, t1 - t0, statistics.median(step), statistics.median(write), statistics.median(cpu), nbytes)
+process_cpu = sum(float(x) for x in open(cpu_path).read().split()[-2:])
+helper = max(0.0, process_cpu - sum(cpu)) / len(rows)  # every thread but the simulation's, per step
+print(name, t1 - t0, statistics.median(step), statistics.median(write), statistics.median(cpu), nbytes, helper)
 PY
 }
 
@@ -87,14 +90,15 @@ print(f"# In-situ capture: {steps} steps of {n}^3 float32, {iters} heat iteratio
 print(f"`bench/insitu_bench.sh BUILD {n} {steps} {iters} {codec} {repeats}` at {commit}, {cores} cores, medians of {repeats} runs.")
 print(f"The simulation is one thread; the capture adds one helper thread (threads=1).\n")
 print(f"- load before: `{before.strip()}`\n- load after: `{after.strip()}`\n")
-print("| run | step time (s) | added per step | write call (s) | sim thread CPU per step (s) | run wall (s) | bytes written |")
-print("| --- | --- | --- | --- | --- | --- | --- |")
+print("| run | step time (s) | added per step | write call (s) | sim thread CPU per step (s) | helper CPU per step (s) | run wall (s) | bytes written |")
+print("| --- | --- | --- | --- | --- | --- | --- | --- |")
 for name, label in [("plain", "plain (raw dumps only)"), ("tee", "capture, tee (dumps + .brick)"),
                     ("passthrough0", "capture, passthrough=0 (.brick only)")]:
     rows = runs[name]
     s = med(rows, 1)
     added = "" if name == "plain" else f"{100 * (s - p_step) / p_step:+.1f}%"
-    print(f"| {label} | {s:.3f} | {added} | {med(rows, 2):.3f} | {med(rows, 3):.3f} | {med(rows, 0):.1f} | {mib(med(rows, 4))} |")
+    helper = "" if name == "plain" else f"{med(rows, 5):.3f}"
+    print(f"| {label} | {s:.3f} | {added} | {med(rows, 2):.3f} | {med(rows, 3):.3f} | {helper} | {med(rows, 0):.1f} | {mib(med(rows, 4))} |")
 print()
 c1, call = st.median(c[0] for c in conv["convert-1"]), st.median(c[0] for c in conv["convert-0"])
 bricks = st.median(c[1] for c in conv["convert-1"])
@@ -107,6 +111,8 @@ for label, c in [("brick-convert --threads 1 after the run", c1), (f"brick-conve
           f"{total - tee_wall:.1f} s ({100 * (total - tee_wall) / total:.0f}%) | {total - p0_wall:.1f} s ({100 * (total - p0_wall) / total:.0f}%) |")
 print()
 print("Step time = wall time of one step's computation plus its write (fwrite + fclose), median over steps;")
+print("helper CPU = the process's CPU time less the simulation thread's, per step: the capture keeps up (adds")
+print("nothing but its hand-off) while it stays below the step time, with a core of its own;")
 print("\"added per step\" is against the plain run. Run wall includes process exit, where the capture waits for")
 print("its last step. Bytes written = everything left in the output directory (raw dumps, .brick files, manifest);")
 print("write-then-convert also reads every dump back, which the capture never does.")

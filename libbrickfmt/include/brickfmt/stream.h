@@ -107,6 +107,7 @@ typedef struct brickfmt_stream brickfmt_stream;
  *             min(256MiB, two steps), at least 2 MiB); a size such as 64MiB
  *   manifest  the series manifest's path (default: derived from the pattern, spec/SERIES.md),
  *             or "none" for no manifest
+ *   writer    the program named as the manifest's writer (default "brickfmt-stream VERSION")
  * Values are checked here (BRICKFMT_INVALID_ARGUMENT names the key) and against the volume
  * at open. NULL from _new only when memory is exhausted. */
 BRICKFMT_STREAM_API brickfmt_stream_options* brickfmt_stream_options_new(void);
