@@ -25,17 +25,9 @@ std::string CaptureConfig::stream_option_list() const {
 brickfmt::Result<CaptureConfig> parse_capture_config(const std::string& text) {
   CaptureConfig c;
   bool threads = false, dims = false;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const std::size_t semi = std::min(text.find(';', start), text.size());
-    const std::string item = text.substr(start, semi - start);
-    start = semi + 1;
-    if (item.empty()) continue;
-    const std::size_t eq = item.find('=');
-    if (eq == std::string::npos || eq == 0) {
-      return brickfmt::invalid_argument("BRICK_CAPTURE: '" + item + "' is not key=value");
-    }
-    const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+  auto items = brickfmt::parse_key_value_list(text, "BRICK_CAPTURE");
+  if (!items) return items.status();
+  for (const auto& [key, value] : *items) {
     if (key == "pattern") {
       if (value.empty()) return bad(key, value, "want a file name pattern such as out_*.raw");
       c.pattern = value;

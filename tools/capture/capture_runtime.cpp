@@ -386,44 +386,23 @@ std::uint64_t Capture::position_for_write(int fd) {
   return 0;
 }
 
-ssize_t Capture::write(int fd, const void* data, std::size_t bytes) {
-  if (in_forked_child()) return passthrough_ ? BRICK_REAL(write)(fd, data, bytes) : static_cast<ssize_t>(bytes);
+ssize_t Capture::write_at(int fd, const void* data, std::size_t bytes, const off_t* offset) {
+  auto real = [&] {
+    return offset ? BRICK_REAL(pwrite)(fd, data, bytes, *offset) : BRICK_REAL(write)(fd, data, bytes);
+  };
+  if (in_forked_child()) return passthrough_ ? real() : static_cast<ssize_t>(bytes);
+  if (offset && *offset < 0) return passthrough_ ? real() : (errno = EINVAL, -1);
   std::lock_guard<std::mutex> lock(mutex_);
   if (!passthrough_) {
-    const std::uint64_t at = append_ ? extent_ : position_;
+    const std::uint64_t at = offset ? static_cast<std::uint64_t>(*offset) : append_ ? extent_ : position_;
     feed(at, data, bytes);
-    position_ = at + bytes;
-    extent_ = std::max(extent_, position_);
-    return static_cast<ssize_t>(bytes);
-  }
-  if (failed_ || finished_) return BRICK_REAL(write)(fd, data, bytes);
-  const std::uint64_t at = position_for_write(fd);
-  const ssize_t n = BRICK_REAL(write)(fd, data, bytes);
-  const int e = errno;
-  if (n > 0) {
-    extent_ = std::max(extent_, at + static_cast<std::uint64_t>(n));
-    feed(at, data, static_cast<std::size_t>(n));
-  }
-  errno = e;
-  return n;
-}
-
-ssize_t Capture::pwrite(int fd, const void* data, std::size_t bytes, off_t offset) {
-  if (in_forked_child()) {
-    return passthrough_ ? BRICK_REAL(pwrite)(fd, data, bytes, offset) : static_cast<ssize_t>(bytes);
-  }
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (offset < 0) {
-    errno = EINVAL;
-    return passthrough_ ? BRICK_REAL(pwrite)(fd, data, bytes, offset) : -1;
-  }
-  const std::uint64_t at = static_cast<std::uint64_t>(offset);
-  if (!passthrough_) {
-    feed(at, data, bytes);
+    if (!offset) position_ = at + bytes;
     extent_ = std::max(extent_, at + bytes);
     return static_cast<ssize_t>(bytes);
   }
-  const ssize_t n = BRICK_REAL(pwrite)(fd, data, bytes, offset);
+  if (failed_ || finished_) return real();
+  const std::uint64_t at = offset ? static_cast<std::uint64_t>(*offset) : position_for_write(fd);
+  const ssize_t n = real();
   const int e = errno;
   if (n > 0) {
     extent_ = std::max(extent_, at + static_cast<std::uint64_t>(n));
@@ -434,16 +413,6 @@ ssize_t Capture::pwrite(int fd, const void* data, std::size_t bytes, off_t offse
 }
 
 namespace {
-// Feeds the first `bytes` bytes of an iovec array, starting at `at`.
-template <class Feed>
-void feed_iov(const struct iovec* iov, int count, std::uint64_t at, std::uint64_t bytes, Feed feed) {
-  for (int i = 0; i < count && bytes > 0; ++i) {
-    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(iov[i].iov_len, bytes));
-    feed(at, iov[i].iov_base, n);
-    at += n;
-    bytes -= n;
-  }
-}
 std::uint64_t iov_total(const struct iovec* iov, int count) {
   std::uint64_t total = 0;
   for (int i = 0; i < count; ++i) total += iov[i].iov_len;
@@ -451,50 +420,37 @@ std::uint64_t iov_total(const struct iovec* iov, int count) {
 }
 }  // namespace
 
-ssize_t Capture::writev(int fd, const struct iovec* iov, int count) {
-  if (in_forked_child() || count < 0) {
-    return passthrough_ || count < 0 ? BRICK_REAL(writev)(fd, iov, count) : static_cast<ssize_t>(iov_total(iov, count));
-  }
+ssize_t Capture::writev_at(int fd, const struct iovec* iov, int count, const off_t* offset) {
+  auto real = [&] {
+    return offset ? BRICK_REAL(pwritev)(fd, iov, count, *offset) : BRICK_REAL(writev)(fd, iov, count);
+  };
+  if (count < 0 || (offset && *offset < 0)) return real();  // the C library's own EINVAL
+  if (in_forked_child()) return passthrough_ ? real() : static_cast<ssize_t>(iov_total(iov, count));
   std::lock_guard<std::mutex> lock(mutex_);
-  auto f = [&](std::uint64_t at, const void* p, std::size_t n) { feed(at, p, n); };
-  if (!passthrough_) {
-    const std::uint64_t total = iov_total(iov, count), at = append_ ? extent_ : position_;
-    feed_iov(iov, count, at, total, f);
-    position_ = at + total;
-    extent_ = std::max(extent_, position_);
-    return static_cast<ssize_t>(total);
-  }
-  if (failed_ || finished_) return BRICK_REAL(writev)(fd, iov, count);
-  const std::uint64_t at = position_for_write(fd);
-  const ssize_t n = BRICK_REAL(writev)(fd, iov, count);
-  const int e = errno;
-  if (n > 0) {
-    extent_ = std::max(extent_, at + static_cast<std::uint64_t>(n));
-    feed_iov(iov, count, at, static_cast<std::uint64_t>(n), f);
-  }
-  errno = e;
-  return n;
-}
-
-ssize_t Capture::pwritev(int fd, const struct iovec* iov, int count, off_t offset) {
-  if (in_forked_child() || count < 0 || offset < 0) {
-    return passthrough_ || count < 0 || offset < 0 ? BRICK_REAL(pwritev)(fd, iov, count, offset)
-                                                   : static_cast<ssize_t>(iov_total(iov, count));
-  }
-  std::lock_guard<std::mutex> lock(mutex_);
-  auto f = [&](std::uint64_t at, const void* p, std::size_t n) { feed(at, p, n); };
-  const std::uint64_t at = static_cast<std::uint64_t>(offset);
+  // Feeds the first `bytes` bytes of the vector, from file offset `at`.
+  auto feed_vector = [&](std::uint64_t at, std::uint64_t bytes) {
+    for (int i = 0; i < count && bytes > 0; ++i) {
+      const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(iov[i].iov_len, bytes));
+      feed(at, iov[i].iov_base, n);
+      at += n;
+      bytes -= n;
+    }
+  };
   if (!passthrough_) {
     const std::uint64_t total = iov_total(iov, count);
-    feed_iov(iov, count, at, total, f);
+    const std::uint64_t at = offset ? static_cast<std::uint64_t>(*offset) : append_ ? extent_ : position_;
+    feed_vector(at, total);
+    if (!offset) position_ = at + total;
     extent_ = std::max(extent_, at + total);
     return static_cast<ssize_t>(total);
   }
-  const ssize_t n = BRICK_REAL(pwritev)(fd, iov, count, offset);
+  if (failed_ || finished_) return real();
+  const std::uint64_t at = offset ? static_cast<std::uint64_t>(*offset) : position_for_write(fd);
+  const ssize_t n = real();
   const int e = errno;
   if (n > 0) {
     extent_ = std::max(extent_, at + static_cast<std::uint64_t>(n));
-    feed_iov(iov, count, at, static_cast<std::uint64_t>(n), f);
+    feed_vector(at, static_cast<std::uint64_t>(n));
   }
   errno = e;
   return n;

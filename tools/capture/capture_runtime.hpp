@@ -35,10 +35,9 @@ class Capture {
 
   // The hooks' work on a captured descriptor; each returns what the program's call returns
   // (errno set as the C library sets it).
-  ssize_t write(int fd, const void* data, std::size_t bytes);
-  ssize_t pwrite(int fd, const void* data, std::size_t bytes, off_t offset);
-  ssize_t writev(int fd, const struct iovec* iov, int count);
-  ssize_t pwritev(int fd, const struct iovec* iov, int count, off_t offset);
+  // write/pwrite (offset null: at the file position) and writev/pwritev.
+  ssize_t write_at(int fd, const void* data, std::size_t bytes, const off_t* offset);
+  ssize_t writev_at(int fd, const struct iovec* iov, int count, const off_t* offset);
   off_t lseek(int fd, off_t offset, int whence);
   // ftruncate (truncate) or posix_fallocate (0..length): on the file, or on the stand-in's
   // size; either way the size the program set does not count as unseen writes.

@@ -27,7 +27,7 @@ ssize_t cookie_write(void* cookie, const char* data, std::size_t bytes) {
   auto* k = static_cast<CookieFile*>(cookie);
   std::size_t done = 0;
   while (done < bytes) {  // as glibc's own file streams do: all of it, or an error
-    const ssize_t n = k->capture->write(k->fd, data + done, bytes - done);
+    const ssize_t n = k->capture->write_at(k->fd, data + done, bytes - done, nullptr);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) return done > 0 ? static_cast<ssize_t>(done) : n;
     done += static_cast<std::size_t>(n);

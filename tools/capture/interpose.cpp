@@ -31,6 +31,16 @@ namespace {
 
 bool needs_mode(int flags) { return (flags & O_CREAT) != 0 || (flags & O_TMPFILE) == O_TMPFILE; }
 
+// Declares `mode`: open's variadic third argument, when the flags say there is one.
+#define BRICK_OPEN_MODE(flags) \
+  mode_t mode = 0;             \
+  if (needs_mode(flags)) {     \
+    va_list ap;                \
+    va_start(ap, flags);       \
+    mode = va_arg(ap, mode_t); \
+    va_end(ap);                \
+  }
+
 template <class Real>
 int open_hook(int dirfd, const char* path, int flags, mode_t mode, Real real) {
   Runtime* r = Runtime::get();
@@ -63,46 +73,22 @@ void closed_by_dup(int fd) {
 extern "C" {
 
 int open(const char* path, int flags, ...) {
-  mode_t mode = 0;
-  if (needs_mode(flags)) {
-    va_list ap;
-    va_start(ap, flags);
-    mode = va_arg(ap, mode_t);
-    va_end(ap);
-  }
+  BRICK_OPEN_MODE(flags)
   return open_hook(AT_FDCWD, path, flags, mode, [&] { return BRICK_REAL(open)(path, flags, mode); });
 }
 
 int open64(const char* path, int flags, ...) {
-  mode_t mode = 0;
-  if (needs_mode(flags)) {
-    va_list ap;
-    va_start(ap, flags);
-    mode = va_arg(ap, mode_t);
-    va_end(ap);
-  }
+  BRICK_OPEN_MODE(flags)
   return open_hook(AT_FDCWD, path, flags, mode, [&] { return BRICK_REAL(open64)(path, flags, mode); });
 }
 
 int openat(int dirfd, const char* path, int flags, ...) {
-  mode_t mode = 0;
-  if (needs_mode(flags)) {
-    va_list ap;
-    va_start(ap, flags);
-    mode = va_arg(ap, mode_t);
-    va_end(ap);
-  }
+  BRICK_OPEN_MODE(flags)
   return open_hook(dirfd, path, flags, mode, [&] { return BRICK_REAL(openat)(dirfd, path, flags, mode); });
 }
 
 int openat64(int dirfd, const char* path, int flags, ...) {
-  mode_t mode = 0;
-  if (needs_mode(flags)) {
-    va_list ap;
-    va_start(ap, flags);
-    mode = va_arg(ap, mode_t);
-    va_end(ap);
-  }
+  BRICK_OPEN_MODE(flags)
   return open_hook(dirfd, path, flags, mode, [&] { return BRICK_REAL(openat64)(dirfd, path, flags, mode); });
 }
 
@@ -154,29 +140,29 @@ FILE* freopen64(const char* path, const char* mode, FILE* stream) {
 }
 
 ssize_t write(int fd, const void* data, size_t bytes) {
-  if (Capture* c = Runtime::tracked(fd)) return c->write(fd, data, bytes);
+  if (Capture* c = Runtime::tracked(fd)) return c->write_at(fd, data, bytes, nullptr);
   return BRICK_REAL(write)(fd, data, bytes);
 }
 
 ssize_t pwrite(int fd, const void* data, size_t bytes, off_t offset) {
-  if (Capture* c = Runtime::tracked(fd)) return c->pwrite(fd, data, bytes, offset);
+  if (Capture* c = Runtime::tracked(fd)) return c->write_at(fd, data, bytes, &offset);
   return BRICK_REAL(pwrite)(fd, data, bytes, offset);
 }
 ssize_t pwrite64(int fd, const void* data, size_t bytes, off64_t offset) {
-  if (Capture* c = Runtime::tracked(fd)) return c->pwrite(fd, data, bytes, offset);
+  if (Capture* c = Runtime::tracked(fd)) return c->write_at(fd, data, bytes, &offset);
   return BRICK_REAL(pwrite64)(fd, data, bytes, offset);
 }
 
 ssize_t writev(int fd, const struct iovec* iov, int count) {
-  if (Capture* c = Runtime::tracked(fd)) return c->writev(fd, iov, count);
+  if (Capture* c = Runtime::tracked(fd)) return c->writev_at(fd, iov, count, nullptr);
   return BRICK_REAL(writev)(fd, iov, count);
 }
 ssize_t pwritev(int fd, const struct iovec* iov, int count, off_t offset) {
-  if (Capture* c = Runtime::tracked(fd)) return c->pwritev(fd, iov, count, offset);
+  if (Capture* c = Runtime::tracked(fd)) return c->writev_at(fd, iov, count, &offset);
   return BRICK_REAL(pwritev)(fd, iov, count, offset);
 }
 ssize_t pwritev64(int fd, const struct iovec* iov, int count, off64_t offset) {
-  if (Capture* c = Runtime::tracked(fd)) return c->pwritev(fd, iov, count, offset);
+  if (Capture* c = Runtime::tracked(fd)) return c->writev_at(fd, iov, count, &offset);
   return BRICK_REAL(pwritev64)(fd, iov, count, offset);
 }
 

@@ -7,7 +7,12 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
+
+#include "brickfmt/status.hpp"
 
 #include "brickfmt/types.hpp"
 
@@ -22,6 +27,11 @@ std::optional<std::uint64_t> parse_byte_size(std::string_view text);
 std::optional<Vec3u> parse_vec3u_text(std::string_view text, bool allow_scalar);
 // The same for finite doubles ("0.7,0.7,1.25").
 std::optional<Vec3d> parse_vec3d_text(std::string_view text, bool allow_scalar);
+
+// "key=value;key=value" (empty items skipped; a value may hold '=' and ','), in order.
+// Errors: kInvalidArgument naming an item that is not key=value (`what` prefixes it).
+Result<std::vector<std::pair<std::string, std::string>>> parse_key_value_list(std::string_view text,
+                                                                              std::string_view what);
 
 // A decimal integer in [0, max], digits only (no sign, no spaces). nullopt otherwise.
 std::optional<std::uint64_t> parse_decimal(std::string_view text, std::uint64_t max);

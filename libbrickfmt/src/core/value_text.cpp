@@ -38,6 +38,24 @@ std::optional<std::uint64_t> parse_byte_size(std::string_view text) {
   return static_cast<std::uint64_t>(bytes);
 }
 
+Result<std::vector<std::pair<std::string, std::string>>> parse_key_value_list(std::string_view text,
+                                                                              std::string_view what) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t semi = std::min(text.find(';', start), text.size());
+    const std::string_view item = text.substr(start, semi - start);
+    start = semi + 1;
+    if (item.empty()) continue;
+    const std::size_t eq = item.find('=');
+    if (eq == std::string_view::npos || eq == 0) {
+      return invalid_argument(std::string(what) + ": '" + std::string(item) + "' is not key=value");
+    }
+    out.emplace_back(item.substr(0, eq), item.substr(eq + 1));
+  }
+  return out;
+}
+
 std::optional<std::uint64_t> parse_decimal(std::string_view text, std::uint64_t max) {
   if (text.empty() || text.size() > 19 || text.find_first_not_of("0123456789") != std::string_view::npos) {
     return std::nullopt;

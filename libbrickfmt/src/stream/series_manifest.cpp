@@ -40,28 +40,37 @@ bool parse_hex64(const std::string& s, std::uint64_t* out) {
   return true;
 }
 
-// Reads a whole small file. Errors: kIo; kCorrupt above `limit`.
-Result<std::string> read_small_file(const std::string& path, std::uint64_t limit) {
+// Reads a whole file, handing each piece to `piece(data, bytes)` (which may stop it with an
+// error). Errors: kIo, the piece's.
+template <class Piece>
+Status read_whole_file(const std::string& path, std::size_t buffer_bytes, Piece piece) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return io_error(path + ": cannot open: " + std::strerror(errno));
-  std::string text;
-  char buf[1 << 16];
+  std::vector<char> buf(buffer_bytes);
+  Status status;
   for (;;) {
-    const ssize_t n = ::read(fd, buf, sizeof buf);
+    const ssize_t n = ::read(fd, buf.data(), buf.size());
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) {
-      const int e = errno;
-      ::close(fd);
-      return io_error(path + ": cannot read: " + std::strerror(e));
+      status = io_error(path + ": cannot read: " + std::strerror(errno));
+      break;
     }
     if (n == 0) break;
-    text.append(buf, static_cast<std::size_t>(n));
-    if (text.size() > limit) {
-      ::close(fd);
-      return corrupt(path + ": larger than " + std::to_string(limit >> 20) + " MiB: not a series manifest");
-    }
+    status = piece(buf.data(), static_cast<std::size_t>(n));
+    if (!status) break;
   }
   ::close(fd);
+  return status;
+}
+
+// A small file, whole. Errors: kIo; kCorrupt above `limit`.
+Result<std::string> read_small_file(const std::string& path, std::uint64_t limit) {
+  std::string text;
+  BRICKFMT_RETURN_IF_ERROR(read_whole_file(path, 1 << 16, [&](const char* data, std::size_t n) {
+    text.append(data, n);
+    if (text.size() <= limit) return Status::ok();
+    return corrupt(path + ": larger than " + std::to_string(limit >> 20) + " MiB: not a series manifest");
+  }));
   return text;
 }
 
@@ -220,25 +229,14 @@ std::string series_step_path(const SeriesManifest& m, const SeriesStep& step) {
 }
 
 Result<std::uint64_t> checksum_whole_file(const std::string& path, std::uint64_t* bytes) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return io_error(path + ": cannot open: " + std::strerror(errno));
   XXH3_state_t state;
   XXH3_64bits_reset(&state);
-  std::vector<char> buf(std::size_t{4} << 20);
   std::uint64_t total = 0;
-  for (;;) {
-    const ssize_t n = ::read(fd, buf.data(), buf.size());
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int e = errno;
-      ::close(fd);
-      return io_error(path + ": cannot read: " + std::strerror(e));
-    }
-    if (n == 0) break;
-    XXH3_64bits_update(&state, buf.data(), static_cast<std::size_t>(n));
-    total += static_cast<std::uint64_t>(n);
-  }
-  ::close(fd);
+  BRICKFMT_RETURN_IF_ERROR(read_whole_file(path, std::size_t{4} << 20, [&](const char* data, std::size_t n) {
+    XXH3_64bits_update(&state, data, n);
+    total += n;
+    return Status::ok();
+  }));
   if (bytes) *bytes = total;
   return static_cast<std::uint64_t>(XXH3_64bits_digest(&state));
 }

@@ -106,18 +106,8 @@ Status set_stream_setting(StreamSettings& s, std::string_view key, std::string_v
 }
 
 Status parse_stream_settings(StreamSettings& s, std::string_view list) {
-  std::size_t start = 0;
-  while (start <= list.size()) {
-    const std::size_t semi = std::min(list.find(';', start), list.size());
-    const std::string_view item = list.substr(start, semi - start);
-    start = semi + 1;
-    if (item.empty()) continue;
-    const std::size_t eq = item.find('=');
-    if (eq == std::string_view::npos || eq == 0) {
-      return invalid_argument("stream options: '" + std::string(item) + "' is not key=value");
-    }
-    BRICKFMT_RETURN_IF_ERROR(set_stream_setting(s, item.substr(0, eq), item.substr(eq + 1)));
-  }
+  BRICKFMT_ASSIGN_OR_RETURN(auto items, parse_key_value_list(list, "stream options"));
+  for (const auto& [key, value] : items) BRICKFMT_RETURN_IF_ERROR(set_stream_setting(s, key, value));
   return Status::ok();
 }
 
