@@ -24,9 +24,14 @@ void open_log(const std::string& path) {
   g_log_fd.store(fd);
 }
 
-void log_line(const std::string& message) {
+void log_line(const std::string& message) noexcept {
   const int saved = errno;  // a hook's caller sees the errno of its own call
-  const std::string line = "brick-capture[" + std::to_string(::getpid()) + "]: " + message + "\n";
+  std::string line;
+  try {
+    line = "brick-capture[" + std::to_string(::getpid()) + "]: " + message + "\n";
+  } catch (...) {
+    line.clear();  // no memory for the message: say nothing rather than fail the program's call
+  }
   std::size_t done = 0;
   while (done < line.size()) {
     const ssize_t n = BRICK_REAL(write)(g_log_fd.load(), line.data() + done, line.size() - done);

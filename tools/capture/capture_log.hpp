@@ -8,6 +8,6 @@
 namespace brickcapture {
 
 void open_log(const std::string& path);  // "" keeps stderr; on failure: stderr, and says so
-void log_line(const std::string& message);
+void log_line(const std::string& message) noexcept;
 
 }  // namespace brickcapture

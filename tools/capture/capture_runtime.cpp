@@ -337,13 +337,16 @@ void Capture::fail(const std::string& why) {
   fail_locked(why);
 }
 
-void Capture::fail_locked(const std::string& why) {
+void Capture::fail_locked(const std::string& why) noexcept {
   if (failed_ || finished_) return;
   failed_ = true;
   if (runtime_.stream()) brickfmt_stream_abandon_step(runtime_.stream());
-  log_line(raw_path_ + ": capture failed: " + why + "; no .brick" +
-           (passthrough_ ? "; the raw file is written as the program writes it"
-                         : " and, with passthrough=0, these bytes are not kept anywhere"));
+  try {
+    log_line(raw_path_ + ": capture failed: " + why + "; no .brick" +
+             (passthrough_ ? "; the raw file is written as the program writes it"
+                           : " and, with passthrough=0, these bytes are not kept anywhere"));
+  } catch (...) {
+  }
 }
 
 void Capture::feed(std::uint64_t offset, const void* data, std::size_t bytes) {
@@ -368,8 +371,12 @@ void Capture::feed(std::uint64_t offset, const void* data, std::size_t bytes) {
                                    : brickfmt_stream_put_bytes(s, p, put, BRICKFMT_STREAM_COPY);
     return rc == BRICKFMT_OK ? brickfmt::Status::ok() : brickfmt::io_error(brickfmt_stream_last_error());
   };
-  const brickfmt::Status st = reorder_.write(offset, static_cast<const std::byte*>(data), bytes, sink);
-  if (!st) fail_locked(st.message());
+  try {
+    const brickfmt::Status st = reorder_.write(offset, static_cast<const std::byte*>(data), bytes, sink);
+    if (!st) fail_locked(st.message());
+  } catch (...) {  // out of memory holding out-of-order bytes: give up the step, never the program
+    fail_locked("out of memory");
+  }
 }
 
 std::uint64_t Capture::position_for_write(int fd) {
@@ -386,32 +393,6 @@ std::uint64_t Capture::position_for_write(int fd) {
   return 0;
 }
 
-ssize_t Capture::write_at(int fd, const void* data, std::size_t bytes, const off_t* offset) {
-  auto real = [&] {
-    return offset ? BRICK_REAL(pwrite)(fd, data, bytes, *offset) : BRICK_REAL(write)(fd, data, bytes);
-  };
-  if (in_forked_child()) return passthrough_ ? real() : static_cast<ssize_t>(bytes);
-  if (offset && *offset < 0) return passthrough_ ? real() : (errno = EINVAL, -1);
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (!passthrough_) {
-    const std::uint64_t at = offset ? static_cast<std::uint64_t>(*offset) : append_ ? extent_ : position_;
-    feed(at, data, bytes);
-    if (!offset) position_ = at + bytes;
-    extent_ = std::max(extent_, at + bytes);
-    return static_cast<ssize_t>(bytes);
-  }
-  if (failed_ || finished_) return real();
-  const std::uint64_t at = offset ? static_cast<std::uint64_t>(*offset) : position_for_write(fd);
-  const ssize_t n = real();
-  const int e = errno;
-  if (n > 0) {
-    extent_ = std::max(extent_, at + static_cast<std::uint64_t>(n));
-    feed(at, data, static_cast<std::size_t>(n));
-  }
-  errno = e;
-  return n;
-}
-
 namespace {
 std::uint64_t iov_total(const struct iovec* iov, int count) {
   std::uint64_t total = 0;
@@ -420,10 +401,21 @@ std::uint64_t iov_total(const struct iovec* iov, int count) {
 }
 }  // namespace
 
+ssize_t Capture::write_at(int fd, const void* data, std::size_t bytes, const off_t* offset) {
+  const struct iovec one { const_cast<void*>(data), bytes };
+  return write_vector(fd, &one, 1, offset, [&] {
+    return offset ? BRICK_REAL(pwrite)(fd, data, bytes, *offset) : BRICK_REAL(write)(fd, data, bytes);
+  });
+}
+
 ssize_t Capture::writev_at(int fd, const struct iovec* iov, int count, const off_t* offset) {
-  auto real = [&] {
+  return write_vector(fd, iov, count, offset, [&] {
     return offset ? BRICK_REAL(pwritev)(fd, iov, count, *offset) : BRICK_REAL(writev)(fd, iov, count);
-  };
+  });
+}
+
+ssize_t Capture::write_vector(int fd, const struct iovec* iov, int count, const off_t* offset,
+                              const std::function<ssize_t()>& real) {
   if (count < 0 || (offset && *offset < 0)) return real();  // the C library's own EINVAL
   if (in_forked_child()) return passthrough_ ? real() : static_cast<ssize_t>(iov_total(iov, count));
   std::lock_guard<std::mutex> lock(mutex_);
@@ -436,7 +428,7 @@ ssize_t Capture::writev_at(int fd, const struct iovec* iov, int count, const off
       bytes -= n;
     }
   };
-  if (!passthrough_) {
+  if (!passthrough_) {  // the stand-in: the bytes go only to the builder
     const std::uint64_t total = iov_total(iov, count);
     const std::uint64_t at = offset ? static_cast<std::uint64_t>(*offset) : append_ ? extent_ : position_;
     feed_vector(at, total);

@@ -55,7 +55,9 @@ class Capture {
   void finish_at_exit();
 
  private:
-  void fail_locked(const std::string& why);                              // mutex_ held
+  void fail_locked(const std::string& why) noexcept;  // mutex_ held
+  ssize_t write_vector(int fd, const struct iovec* iov, int count, const off_t* offset,
+                       const std::function<ssize_t()>& real);
   void feed(std::uint64_t offset, const void* data, std::size_t bytes);  // mutex_ held
   void finish(std::int64_t file_size);                                   // mutex_ held; -1: unknown
   std::uint64_t position_for_write(int fd);                              // mutex_ held

@@ -110,15 +110,21 @@ FILE* Runtime::open_stream_file(const char* path, const char* mode, const std::f
   if (fd < 0) return nullptr;
   Capture* c = tracked(fd);
   if (!c) return BRICK_REAL(fdopen)(fd, mode);  // declined (it said why): a plain stream on the file
-  FILE* f = fdopen_captured(fd, mode, c);
-  if (!f) {
-    const int e = errno;
-    untrack(fd);
-    c->fail("no stdio stream could be made for it");
-    c->close(fd);
-    errno = e;
+  FILE* f = nullptr;
+  try {
+    f = fdopen_captured(fd, mode, c);
+  } catch (...) {
+    errno = ENOMEM;
   }
-  return f;
+  if (f) return f;
+  const int e = errno;
+  untrack(fd);
+  c->fail("no stdio stream could be made for it");
+  capture_ended(c);
+  if (c->passthrough()) return BRICK_REAL(fdopen)(fd, mode);  // the program's stream, on its own file
+  BRICK_REAL(close)(fd);  // a stand-in nobody could write through: fopen fails, as it would without memory
+  errno = e;
+  return nullptr;
 }
 
 }  // namespace brickcapture

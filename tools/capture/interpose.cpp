@@ -9,9 +9,11 @@
 // (open64, __open_2, ...) that programs link against.
 #include <fcntl.h>
 #include <stdarg.h>
+
 #include <sys/mman.h>
 #include <sys/uio.h>
 #include <unistd.h>
+#include <string>
 
 #include "capture_log.hpp"
 #include "capture_runtime.hpp"
@@ -41,11 +43,24 @@ bool needs_mode(int flags) { return (flags & O_CREAT) != 0 || (flags & O_TMPFILE
     va_end(ap);                \
   }
 
+// Nothing the capture throws (it allocates: names, buffers) may reach the program's C
+// frames: a hook that meets an exception lets the C library do the program's call.
 template <class Real>
 int open_hook(int dirfd, const char* path, int flags, mode_t mode, Real real) {
   Runtime* r = Runtime::get();
   if (!r) return real();
-  return r->open_file(dirfd, path, flags, mode, real);
+  bool called = false;
+  int result = -1;
+  auto once = [&] {
+    called = true;
+    return result = real();
+  };
+  try {
+    return r->open_file(dirfd, path, flags, mode, once);
+  } catch (...) {
+    brickcapture::log_line(std::string(path ? path : "?") + ": not captured: out of memory");
+    return called ? result : real();
+  }
 }
 
 // A duplicate of a captured descriptor refers to the same file: same capture.
@@ -60,11 +75,23 @@ int dup_hook(int from, int to) {
 }
 
 // dup2/dup3 onto a captured descriptor closes it first.
-void closed_by_dup(int fd) {
+void closed_by_dup(int fd) noexcept {
   if (Capture* c = Runtime::tracked(fd)) {
     Runtime::untrack(fd);
     const int keep = BRICK_REAL(dup)(fd);  // close it through the capture, on a copy
     if (keep >= 0) c->close(keep);
+  }
+}
+
+template <class Real>
+FILE* fopen_hook(const char* path, const char* mode, Real real) {
+  Runtime* r = Runtime::get();
+  if (!r) return real();
+  try {
+    return r->open_stream_file(path, mode, real);
+  } catch (...) {  // before any file was opened: the allocations come first
+    brickcapture::log_line(std::string(path ? path : "?") + ": not captured: out of memory");
+    return real();
   }
 }
 
@@ -113,14 +140,10 @@ int creat64(const char* path, mode_t mode) {
 }
 
 FILE* fopen(const char* path, const char* mode) {
-  Runtime* r = Runtime::get();
-  if (!r) return BRICK_REAL(fopen)(path, mode);
-  return r->open_stream_file(path, mode, [&] { return BRICK_REAL(fopen)(path, mode); });
+  return fopen_hook(path, mode, [&] { return BRICK_REAL(fopen)(path, mode); });
 }
 FILE* fopen64(const char* path, const char* mode) {
-  Runtime* r = Runtime::get();
-  if (!r) return BRICK_REAL(fopen64)(path, mode);
-  return r->open_stream_file(path, mode, [&] { return BRICK_REAL(fopen64)(path, mode); });
+  return fopen_hook(path, mode, [&] { return BRICK_REAL(fopen64)(path, mode); });
 }
 
 FILE* fdopen(int fd, const char* mode) {
@@ -249,5 +272,9 @@ int fcntl64(int fd, int cmd, ...) {
 // At exit (after the program's atexit handlers, before stdio's final flush): unflushed
 // stdio bytes are pushed through, an open capture is finished, the last step is waited for.
 __attribute__((destructor)) static void brick_capture_at_exit() {
-  if (Runtime* r = Runtime::get()) r->at_exit();
+  try {
+    if (Runtime* r = Runtime::get()) r->at_exit();
+  } catch (...) {
+    brickcapture::log_line("out of memory while finishing at exit");
+  }
 }
