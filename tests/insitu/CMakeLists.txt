@@ -2,7 +2,7 @@
 # capture interposer under an unmodified heat-equation program; every .brick compared byte
 # for byte with brick-convert of the same raw dump (insitu_test.sh).
 add_executable(heat_sim heat_sim.c)
-target_link_libraries(heat_sim PRIVATE m)
+target_link_libraries(heat_sim PRIVATE m Threads::Threads)
 add_executable(stream_api_c stream_api_c.c)
 target_link_libraries(stream_api_c PRIVATE brickfmt m)
 add_executable(stream_api_cpp stream_api_cpp.cpp)
@@ -35,7 +35,7 @@ if(NOT BRICKFMT_SANITIZE)
   set(insitu_static none)
   if(BRICKFMT_HAVE_STATIC_LIBC)
     add_executable(heat_sim_static heat_sim.c)
-    target_link_libraries(heat_sim_static PRIVATE m)
+    target_link_libraries(heat_sim_static PRIVATE m Threads::Threads)
     target_link_options(heat_sim_static PRIVATE -static)
     set(insitu_static $<TARGET_FILE:heat_sim_static>)
   endif()

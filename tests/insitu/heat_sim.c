@@ -7,13 +7,18 @@
  *     write            open/write/close, one write per z slice
  *     pwrite-shuffled  open/pwrite, z slices in a scrambled order (out-of-order writes)
  *     header           a 64-byte text header, then the field (captured with offset=64)
+ *     threads          open/pwrite from two threads at once, each writing every other z slice
+ *     fork             fwrite half, fork a child that writes a dump of its own (heat_child_K.raw)
+ *                      and exits, wait for it, fwrite the rest
  * Prints "step K compute_s C write_s W cpu_s T" per step on stdout (wall seconds computing and
  * writing, and this thread's CPU seconds for both); exit 0, or 1 if a write fails. */
 #include <fcntl.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -25,6 +30,22 @@ static double clock_s(clockid_t id) {
 static double now(void) { return clock_s(CLOCK_MONOTONIC); }
 /* This thread's CPU time: what the capture costs the simulation itself, whatever the load. */
 static double cpu(void) { return clock_s(CLOCK_THREAD_CPUTIME_ID); }
+
+struct slices {
+  int fd;
+  const float* u;
+  long first, nz;
+  size_t plane;
+  int ok;
+};
+
+static void* write_every_other_slice(void* arg) {
+  struct slices* w = arg;
+  const size_t bytes = w->plane * sizeof(float);
+  for (long z = w->first; z < w->nz && w->ok; z += 2)
+    w->ok = pwrite(w->fd, w->u + z * w->plane, bytes, (off_t)(z * bytes)) == (ssize_t)bytes;
+  return NULL;
+}
 
 int main(int argc, char** argv) {
   if (argc < 7) {
@@ -68,7 +89,32 @@ int main(int argc, char** argv) {
     char path[4096];
     snprintf(path, sizeof path, "%s/heat_%04d.raw", dir, s);
     int ok = 1;
-    if (strcmp(mode, "write") == 0 || strcmp(mode, "pwrite-shuffled") == 0) {
+    if (strcmp(mode, "threads") == 0) {
+      const int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd < 0) return 1;
+      struct slices a = {fd, u, 0, nz, plane, 1}, b = {fd, u, 1, nz, plane, 1};
+      pthread_t t;
+      pthread_create(&t, NULL, write_every_other_slice, &b);
+      write_every_other_slice(&a);
+      pthread_join(t, NULL);
+      ok = close(fd) == 0 && a.ok && b.ok;
+    } else if (strcmp(mode, "fork") == 0) {
+      FILE* f = fopen(path, "wb");
+      if (!f) return 1;
+      ok = fwrite(u, sizeof(float), n / 2, f) == n / 2 && fflush(f) == 0;
+      const pid_t child = fork();
+      if (child == 0) {
+        char other[4096];
+        snprintf(other, sizeof other, "%s/heat_child_%d.raw", dir, s);
+        FILE* g = fopen(other, "wb");
+        const int good = g && fwrite(u, sizeof(float), n, g) == n && fclose(g) == 0;
+        exit(good ? 0 : 1);
+      }
+      int status = 0;
+      ok = ok && child > 0 && waitpid(child, &status, 0) == child && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+      ok = ok && fwrite(u + n / 2, sizeof(float), n - n / 2, f) == n - n / 2;
+      ok = fclose(f) == 0 && ok;
+    } else if (strcmp(mode, "write") == 0 || strcmp(mode, "pwrite-shuffled") == 0) {
       const int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
       if (fd < 0) return 1;
       for (long k = 0; k < nz && ok; ++k) {

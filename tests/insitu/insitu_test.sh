@@ -73,12 +73,14 @@ heat_run() {  # heat_run DIR MODE [env...]: the simulation, 4 steps of 5 iterati
 }
 
 # What the simulation writes without any capture: the reference dumps.
-for mode in fwrite rows write pwrite-shuffled header; do
+for mode in fwrite rows write pwrite-shuffled header threads fork; do
   [ "$(heat_run "$work/plain-$mode" $mode)" = 0 ] || fail "heat_sim $mode exits non-zero on its own"
 done
 
-# 1. Tee, every way of writing: .brick = brick-convert of the dump, and the dump is untouched.
-for mode in fwrite rows write pwrite-shuffled header; do
+# 1. Tee, every way of writing: .brick = brick-convert of the dump, and the dump is untouched
+#    (threads: two threads pwrite at once; fork: a child forked mid-file writes a matching
+#    file of its own, which is not captured — a forked child's capture is off).
+for mode in fwrite rows write pwrite-shuffled header threads fork; do
   d="$work/tee-$mode"
   offset=0
   [ $mode = header ] && offset=64
@@ -90,6 +92,12 @@ for mode in fwrite rows write pwrite-shuffled header; do
     same_as_convert "$d/heat_$s.brick" "$d/heat_$s.raw" "${raw_args[@]}" --offset $offset || good=0
   done
   [ -s "$d.stderr" ] && { fail "$mode: the capture said something: $(cat "$d.stderr")"; good=0; }
+  if [ $mode = fork ]; then
+    for s in 0000 0001 0002 0003; do
+      cmp -s "$d/heat_child_${s#000}.raw" "$work/plain-fork/heat_child_${s#000}.raw" || { fail "fork: the child's dump differs"; good=0; }
+    done
+    ls "$d"/heat_child_*.brick >/dev/null 2>&1 && { fail "fork: the child's dump was captured"; good=0; }
+  fi
   [ $good = 1 ] && ok "tee ($mode): 4 steps equal brick-convert of the dumps; dumps unchanged"
 done
 "$inspect" "$work/tee-fwrite/heat.series.json" --verify >/dev/null || fail "the captured manifest does not verify"
