@@ -13,4 +13,12 @@ cmake --build "$work/build" >/dev/null
 test -x "$work/prefix/bin/brick-convert"
 test -x "$work/prefix/bin/brick-inspect"
 test -x "$work/prefix/bin/brick-rebrick"
+# The in-situ pieces: the C header and Fortran module, and an installed brick-capture that
+# finds its interposer and captures a program's write (Python's open/write, through libc).
+test -f "$work/prefix/include/brickfmt/stream.h"
+test -f "$work/prefix/include/brickfmt/brickfmt_stream.f90"
+(cd "$work" && "$work/prefix/bin/brick-capture" --capture 'pattern=x_*.raw;dims=4,4,4;type=u8' -- \
+  python3 -c "open('x_1.raw', 'wb').write(bytes(range(64)))")
+test -s "$work/x_1.brick"
+test -s "$work/x.series.json"
 echo "install test: ok"

@@ -11,5 +11,7 @@ install(TARGETS brick_capture LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
 add_executable(brick-capture brick_capture_main.cpp elf_check.cpp ${BRICK_CAPTURE_CORE})
 target_link_libraries(brick-capture PRIVATE brickfmt)
+# Where an installed brick-capture finds the interposer: ../LIBDIR beside its bin/.
+target_compile_definitions(brick-capture PRIVATE BRICK_CAPTURE_LIBDIR="${CMAKE_INSTALL_LIBDIR}")
 target_compile_options(brick-capture PRIVATE ${BRICKFMT_WARNINGS})
 install(TARGETS brick-capture RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

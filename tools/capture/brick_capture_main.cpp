@@ -29,7 +29,7 @@ constexpr const char* kUsage =
     "  brick= ghost= codec= shuffle= quantize= layout= seed= filter= sub-brick-stats= memory= threads= queue=\n"
     "        as brick-convert's options (threads=1 by default: one helper thread)\n"
     "--check     report whether PROGRAM can be captured, and exit (0 yes, 5 no)\n"
-    "--library   the interposer (default: beside this program, or ../lib/)\n"
+    "--library   the interposer (default: beside this program, or in the installed library directory)\n"
     "Exit codes: PROGRAM's own once it runs; 2 usage or an invalid SPEC, 3 PROGRAM or the library not\n"
     "found, 5 PROGRAM cannot be interposed (statically linked, 32-bit, set-user-ID).\n";
 

@@ -194,7 +194,13 @@ bool Runtime::begin_step(const std::string& raw_path, const std::string& brick_p
   // A step that failed while the program went on is said now (never waiting for one).
   if (brickfmt_stream_poll(stream_) != BRICKFMT_OK) log_line(brickfmt_stream_last_error());
   std::int64_t step = step_index_from_name(raw_path);
-  if (step <= last_step_) step = last_step_ + 1;  // no number, or not increasing: the next one
+  if (step <= last_step_) {  // no number, or not increasing: the next one
+    if (last_step_ == INT64_MAX) {
+      *why = "the last step had the largest index a step can have";
+      return false;
+    }
+    step = last_step_ + 1;
+  }
   if (brickfmt_stream_begin_step_path(stream_, step, static_cast<double>(step), brick_path.c_str()) != BRICKFMT_OK) {
     *why = brickfmt_stream_last_error();
     return false;

@@ -113,7 +113,7 @@ typedef struct brickfmt_stream brickfmt_stream;
 BRICKFMT_STREAM_API brickfmt_stream_options* brickfmt_stream_options_new(void);
 BRICKFMT_STREAM_API int brickfmt_stream_options_set(brickfmt_stream_options* options, const char* key,
                                                     const char* value);
-/* "key=value;key=value" (';' or ',' between pairs is not allowed inside values, so ';' only). */
+/* "key=value;key=value": pairs separated by ';' (values may hold ',', ':' and '='). */
 BRICKFMT_STREAM_API int brickfmt_stream_options_parse(brickfmt_stream_options* options, const char* list);
 BRICKFMT_STREAM_API void brickfmt_stream_options_free(brickfmt_stream_options* options);
 
@@ -149,6 +149,10 @@ BRICKFMT_STREAM_API int brickfmt_stream_begin_step_path(brickfmt_stream* stream,
 
 /* Puts z-slices [z0, z0 + nz) of the whole x-y plane: nbytes must be dims.x * dims.y * nz *
  * voxel bytes, and z0 the next slice not yet put (slabs come in z order, any thickness).
+ * The put that brings the step's last voxel ends the step (end_step is then a no-op).
+ * Memory: a COPY put copies into the queue and blocks only while queue= bytes already wait
+ * (the producer never holds more than that, plus the builder's own budget, memory=); a
+ * BORROW put copies nothing and returns once the builder has read the buffer.
  * Errors: BRICKFMT_INVALID_ARGUMENT (order, size, no room left in the step), or the step's
  * build error if it has already failed (then nothing more of this step is accepted). */
 BRICKFMT_STREAM_API int brickfmt_stream_put_slab(brickfmt_stream* stream, uint64_t z0, uint64_t nz, const void* data,
@@ -182,15 +186,16 @@ BRICKFMT_STREAM_API int brickfmt_stream_put_block(brickfmt_stream* stream, const
                                                   unsigned flags);
 
 /* Ends the step: returns without waiting for its file (built behind, while the caller goes on).
- * A step ended before all its voxels were put fails: BRICKFMT_CORRUPT, no file. Returns the
- * step's error if it is already known. */
+ * A step ended before all its voxels were put fails: BRICKFMT_CORRUPT, no file. A step whose
+ * last voxel was put has ended already: OK, or its error if the worker has met one. No
+ * step open: OK. The next put or begin_step starts the next step. */
 BRICKFMT_STREAM_API int brickfmt_stream_end_step(brickfmt_stream* stream);
 
 /* Gives up the open step: nothing of it is written (BRICKFMT_OK; no step open: also OK). */
 BRICKFMT_STREAM_API int brickfmt_stream_abandon_step(brickfmt_stream* stream);
 
-/* Blocks until every ended step is written (or failed); returns the first error of a step
- * since the last wait, end_step or close that returned one. */
+/* Blocks until every ended step is written (or failed), and returns the first error of a
+ * step that no call has returned yet (with a count of any more in the message). */
 BRICKFMT_STREAM_API int brickfmt_stream_wait(brickfmt_stream* stream);
 
 /* wait's report without waiting: the first error of a step finished so far that no call has

@@ -185,6 +185,9 @@ Status StreamWriter::begin_step_locked(std::int64_t step, double time, const std
 }
 
 Status StreamWriter::begin_implicit_step() {
+  if (any_step_ && last_step_index_ == INT64_MAX) {
+    return invalid_argument("step " + std::to_string(INT64_MAX) + " was the last index a step can have");
+  }
   const std::int64_t next = any_step_ ? last_step_index_ + 1 : 0;
   return begin_step_locked(next, static_cast<double>(next), nullptr);
 }
