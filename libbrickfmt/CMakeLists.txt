@@ -6,8 +6,7 @@ target_include_directories(brickfmt
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # The layout API is public: the whole archive goes into the shared library.
-target_link_libraries(brickfmt PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,brickfmt_layout>" PkgConfig::LZ4 PkgConfig::ZSTD BZip2::BZip2 ${ZFP_LIBRARY} TBB::tbb Threads::Threads
-  nlohmann_json::nlohmann_json)  # the series manifest (src/stream/series_manifest.cpp)
+target_link_libraries(brickfmt PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,brickfmt_layout>" PkgConfig::LZ4 PkgConfig::ZSTD BZip2::BZip2 ${ZFP_LIBRARY} TBB::tbb Threads::Threads)
 target_include_directories(brickfmt PRIVATE ${XXHASH_INCLUDE_DIRS} ${ZFP_INCLUDE_DIR})
 target_compile_options(brickfmt PRIVATE ${BRICKFMT_WARNINGS})
 target_compile_definitions(brickfmt PRIVATE BRICKFMT_VERSION_STRING="${PROJECT_VERSION}")

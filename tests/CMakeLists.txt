@@ -15,9 +15,7 @@ target_link_libraries(brickfmt_tests PRIVATE gdcmMSFF gdcmDSED gdcmCommon)
 target_link_libraries(brickfmt_tests PRIVATE brick_render brick_bench_core)
 target_sources(brickfmt_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/converter/metadata_privacy.cpp)
 # The capture interposer's pure parts (tools/capture): configuration and reordering.
-target_sources(brickfmt_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/capture/capture_config.cpp
-                                      ${PROJECT_SOURCE_DIR}/tools/capture/reorder_buffer.cpp)
-target_include_directories(brickfmt_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/capture)
+target_link_libraries(brickfmt_tests PRIVATE brick_capture_core)
 target_include_directories(brickfmt_tests PRIVATE ${XXHASH_INCLUDE_DIRS} ${ZFP_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/libbrickfmt/src ${PROJECT_SOURCE_DIR}/tools/converter ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(brickfmt_tests PRIVATE ${BRICKFMT_WARNINGS})
 gtest_discover_tests(brickfmt_tests DISCOVERY_TIMEOUT 60)

@@ -6,13 +6,16 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "brickfmt/reader.hpp"
 #include "brickfmt/series.hpp"
 #include "brickfmt/stream.h"
 #include "memory_source.hpp"
+#include "stream/json_text.hpp"
 #include "stream/step_pattern.hpp"
 #include "stream/stream_settings.hpp"
 
@@ -344,6 +347,51 @@ TEST(StreamWriter, FileRangesAreReadBackByTheWorkerAndAShortFileFailsTheStep) {
   EXPECT_EQ(brickfmt_stream_put_file(st.s, -1, 0, 10), BRICKFMT_INVALID_ARGUMENT);
 }
 
+TEST(JsonText, ParsesStrictlyAndAgreesWithASecondReader) {
+  using detail::JsonValue;
+  auto v = detail::parse_json(R"( {"a": [1, -2, 3.5e2, true, false, null], "s": "x\"\u00e9\ud83d\ude00\n", "n": -0} )");
+  ASSERT_TRUE(v.is_ok()) << v.status().message();
+  const JsonValue* a = v->find("a");
+  ASSERT_NE(a, nullptr);
+  EXPECT_EQ(a->items[0].as_uint64(), 1u);
+  EXPECT_EQ(a->items[1].as_int64(), -2);
+  EXPECT_FALSE(a->items[1].as_uint64());
+  EXPECT_FALSE(a->items[2].as_int64());  // 3.5e2 is written as a real
+  EXPECT_EQ(a->items[2].as_double(), 350.0);
+  EXPECT_TRUE(a->items[3].boolean);
+  EXPECT_FALSE(a->items[4].boolean);
+  EXPECT_EQ(a->items[5].kind, JsonValue::Kind::kNull);
+  EXPECT_EQ(*v->find("s")->as_string(), "x\"\xc3\xa9\xf0\x9f\x98\x80\n");
+  for (const char* bad :
+       {"", "{", "[1,]", "{\"a\":1,}", "{\"a\" 1}", "01", "1.", "-", ".5", "1e", "\"\x01\"", "\"\\x\"", "\"\\ud800\"",
+        "[1] 2", "{\"a\":1,\"a\":2}", "nul", "tru", "// c\n1", "18446744073709551616"}) {
+    auto r = detail::parse_json(bad);
+    if (std::string(bad) == "18446744073709551616") {  // valid JSON, but no uint64
+      ASSERT_TRUE(r.is_ok());
+      EXPECT_FALSE(r->as_uint64());
+      EXPECT_EQ(r->as_double(), 18446744073709551616.0);
+      continue;
+    }
+    EXPECT_FALSE(r.is_ok()) << bad;
+  }
+  EXPECT_FALSE(detail::parse_json(std::string(100, '[') + std::string(100, ']')).is_ok());  // too deep
+  EXPECT_FALSE(detail::parse_json("1e999")->as_double());                                   // not finite
+  // What the writers produce reads back exactly, through nlohmann's reader too.
+  std::mt19937_64 rng(1);
+  for (int i = 0; i < 200; ++i) {
+    double d;
+    const std::uint64_t bits = rng();
+    std::memcpy(&d, &bits, sizeof d);
+    if (!std::isfinite(d)) continue;
+    const std::string text = detail::json_number(d);
+    EXPECT_EQ(detail::parse_json(text)->as_double(), d) << text;
+    EXPECT_EQ(nlohmann::json::parse(text).get<double>(), d) << text;
+  }
+  std::string all;
+  for (int c = 1; c < 256; ++c) all += static_cast<char>(c);
+  EXPECT_EQ(*detail::parse_json(detail::json_string(all))->as_string(), all);
+}
+
 TEST(StepPattern, FormatsOneIntegerAndNamesTheManifest) {
   auto p = detail::StepPattern::parse("dir/out_%04d.brick");
   ASSERT_TRUE(p.is_ok());
@@ -379,7 +427,12 @@ TEST(SeriesManifest, ReaderChecksEveryField) {
     t.replace(at, from.size(), to);
     return parse_series_manifest(t, "m.json").status();
   };
-  EXPECT_EQ(broken("\"version\": [\n  1,", "\"version\": [\n  2,").code(), ErrorCode::kUnsupported);
+  EXPECT_EQ(broken("\"version\": [1, 0]", "\"version\": [2, 0]").code(), ErrorCode::kUnsupported);
+  EXPECT_EQ(broken("\"version\": [1, 0]", "\"version\": [1, 7]").code(), ErrorCode::kOk);  // a newer minor: read
+  EXPECT_EQ(broken("\"steps\": [", "\"extra\": {\"a\": [1, {}]}, \"steps\": [").code(),
+            ErrorCode::kOk);  // unknown: ignored
+  EXPECT_EQ(broken("\"steps\": [", "\"writer\": \"again\", \"steps\": [").code(),
+            ErrorCode::kCorrupt);  // duplicate key
   EXPECT_EQ(broken("brickfmt-series", "other").code(), ErrorCode::kCorrupt);
   EXPECT_EQ(broken("\"step\": 2", "\"step\": 1").code(), ErrorCode::kCorrupt);  // not increasing
   EXPECT_EQ(broken("\"step\": 2", "\"step\": \"2\"").code(), ErrorCode::kCorrupt);

@@ -3,14 +3,15 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "brickfmt/series.hpp"
+#include "stream/json_text.hpp"
 
 #define XXH_INLINE_ALL
 #include <xxhash.h>
@@ -22,7 +23,9 @@ constexpr const char* kFormatName = "brickfmt-series";
 constexpr std::uint64_t kMaxManifestBytes = 256ull << 20;
 constexpr std::size_t kMaxSteps = 10'000'000;
 
-using nlohmann::json;
+using detail::json_number;
+using detail::json_string;
+using detail::JsonValue;
 
 Status field_error(const std::string& path, const std::string& what) {
   return corrupt(path + ": not a valid series manifest: " + what);
@@ -74,38 +77,25 @@ Result<std::string> read_small_file(const std::string& path, std::uint64_t limit
   return text;
 }
 
-template <class T>
-bool get_number(const json& j, const char* key, T* out) {
-  auto it = j.find(key);
-  if (it == j.end() || !it->is_number()) return false;
-  if constexpr (std::is_floating_point_v<T>) {
-    *out = it->template get<T>();
-    return std::isfinite(*out);
-  } else if constexpr (std::is_signed_v<T>) {
-    if (!it->is_number_integer()) return false;
-    *out = it->template get<T>();
-    return true;
-  } else {
-    if (!it->is_number_unsigned() && !(it->is_number_integer() && it->template get<std::int64_t>() >= 0)) return false;
-    *out = it->template get<T>();
-    return true;
+// Three numbers of an array member (integers ≥ 1 or finite doubles).
+bool get_dims(const JsonValue& j, const char* key, Vec3u* out) {
+  const JsonValue* a = j.find(key);
+  if (!a || a->kind != JsonValue::Kind::kArray || a->items.size() != 3) return false;
+  for (int i = 0; i < 3; ++i) {
+    auto v = a->items[static_cast<std::size_t>(i)].as_uint64();
+    if (!v) return false;
+    (*out)[i] = *v;
   }
+  return true;
 }
 
-bool get_vec3(const json& j, const char* key, auto* out) {
-  auto it = j.find(key);
-  if (it == j.end() || !it->is_array() || it->size() != 3) return false;
-  for (int a = 0; a < 3; ++a) {
-    const json& v = (*it)[static_cast<std::size_t>(a)];
-    using E = std::remove_reference_t<decltype((*out)[0])>;
-    if constexpr (std::is_floating_point_v<E>) {
-      if (!v.is_number()) return false;
-      (*out)[a] = v.get<double>();
-      if (!std::isfinite((*out)[a])) return false;
-    } else {
-      if (!v.is_number_unsigned()) return false;
-      (*out)[a] = v.get<std::uint64_t>();
-    }
+bool get_vec3(const JsonValue& j, const char* key, Vec3d* out) {
+  const JsonValue* a = j.find(key);
+  if (!a || a->kind != JsonValue::Kind::kArray || a->items.size() != 3) return false;
+  for (int i = 0; i < 3; ++i) {
+    auto v = a->items[static_cast<std::size_t>(i)].as_double();
+    if (!v) return false;
+    (*out)[i] = *v;
   }
   return true;
 }
@@ -113,60 +103,70 @@ bool get_vec3(const json& j, const char* key, auto* out) {
 }  // namespace
 
 Result<SeriesManifest> parse_series_manifest(const std::string& text, const std::string& path) {
-  json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) return field_error(path, "the JSON does not parse");
-  if (!j.is_object()) return field_error(path, "the top level is not a JSON object");
-  if (!j.contains("format") || !j["format"].is_string() || j["format"].get<std::string>() != kFormatName) {
+  auto parsed = detail::parse_json(text);
+  if (!parsed) return field_error(path, parsed.status().message());
+  const JsonValue& j = *parsed;
+  if (j.kind != JsonValue::Kind::kObject) return field_error(path, "the top level is not a JSON object");
+  const JsonValue* format = j.find("format");
+  if (!format || !format->as_string() || *format->as_string() != kFormatName) {
     return field_error(path, std::string("\"format\" is not \"") + kFormatName + "\"");
   }
   SeriesManifest m;
   m.path = path;
-  const json& version = j.value("version", json());
-  if (!version.is_array() || version.size() != 2 || !version[0].is_number_unsigned() ||
-      !version[1].is_number_unsigned()) {
+  const JsonValue* version = j.find("version");
+  if (!version || version->kind != JsonValue::Kind::kArray || version->items.size() != 2 ||
+      !version->items[0].as_uint64() || !version->items[1].as_uint64() || *version->items[0].as_uint64() > 0xffff ||
+      *version->items[1].as_uint64() > 0xffff) {
     return field_error(path, "\"version\" is not [major, minor]");
   }
-  m.version_major = version[0].get<std::uint32_t>();
-  m.version_minor = version[1].get<std::uint32_t>();
+  m.version_major = static_cast<std::uint32_t>(*version->items[0].as_uint64());
+  m.version_minor = static_cast<std::uint32_t>(*version->items[1].as_uint64());
   if (m.version_major != kSeriesVersionMajor) {
     return unsupported(path + ": series manifest version " + std::to_string(m.version_major) + "." +
                        std::to_string(m.version_minor) + "; this library reads version " +
                        std::to_string(kSeriesVersionMajor) + ".x");
   }
   for (auto [key, out] : {std::pair{"writer", &m.writer}, {"pattern", &m.pattern}, {"settings", &m.settings}}) {
-    auto it = j.find(key);
-    if (it == j.end()) continue;  // informative fields may be absent
-    if (!it->is_string()) return field_error(path, std::string("\"") + key + "\" is not a string");
-    *out = it->get<std::string>();
+    const JsonValue* v = j.find(key);
+    if (!v) continue;  // informative fields may be absent
+    if (!v->as_string()) return field_error(path, std::string("\"") + key + "\" is not a string");
+    *out = *v->as_string();
   }
-  auto vol = j.find("volume");
-  if (vol == j.end() || !vol->is_object()) return field_error(path, "\"volume\" is missing");
-  std::string type;
-  if (!get_vec3(*vol, "dims", &m.volume.dims) || !vol->contains("type") || !(*vol)["type"].is_string() ||
-      !get_number(*vol, "components", &m.volume.components) || !get_vec3(*vol, "spacing", &m.volume.spacing) ||
+  const JsonValue* vol = j.find("volume");
+  if (!vol || vol->kind != JsonValue::Kind::kObject) return field_error(path, "\"volume\" is missing");
+  const JsonValue* type = vol->find("type");
+  const JsonValue* components = vol->find("components");
+  if (!get_dims(*vol, "dims", &m.volume.dims) || !type || !type->as_string() || !components ||
+      !components->as_uint64() || !get_vec3(*vol, "spacing", &m.volume.spacing) ||
       !get_vec3(*vol, "origin", &m.volume.origin)) {
     return field_error(path, "\"volume\" needs dims [3 integers], type, components, spacing and origin [3 numbers]");
   }
-  auto vt = parse_voxel_type((*vol)["type"].get<std::string>());
-  if (!vt) return field_error(path, "volume type '" + (*vol)["type"].get<std::string>() + "' is unknown");
+  auto vt = parse_voxel_type(*type->as_string());
+  if (!vt) return field_error(path, "volume type '" + *type->as_string() + "' is unknown");
   m.volume.type = *vt;
-  if (m.volume.components < 1 || m.volume.components > 4) return field_error(path, "components must be 1..4");
-  auto steps = j.find("steps");
-  if (steps == j.end() || !steps->is_array()) return field_error(path, "\"steps\" is not an array");
-  if (steps->size() > kMaxSteps) return field_error(path, "more than 10 million steps");
-  m.steps.reserve(steps->size());
-  for (std::size_t i = 0; i < steps->size(); ++i) {
-    const json& e = (*steps)[i];
-    SeriesStep s;
+  if (*components->as_uint64() < 1 || *components->as_uint64() > 4) return field_error(path, "components must be 1..4");
+  m.volume.components = static_cast<std::uint32_t>(*components->as_uint64());
+  const JsonValue* steps = j.find("steps");
+  if (!steps || steps->kind != JsonValue::Kind::kArray) return field_error(path, "\"steps\" is not an array");
+  if (steps->items.size() > kMaxSteps) return field_error(path, "more than 10 million steps");
+  m.steps.reserve(steps->items.size());
+  for (std::size_t i = 0; i < steps->items.size(); ++i) {
+    const JsonValue& e = steps->items[i];
     const std::string where = "steps[" + std::to_string(i) + "]";
-    if (!e.is_object() || !get_number(e, "step", &s.step) || !get_number(e, "time", &s.time) ||
-        !get_number(e, "bytes", &s.file_bytes) || !e.contains("file") || !e["file"].is_string() ||
-        !e.contains("xxh3") || !e["xxh3"].is_string() || !parse_hex64(e["xxh3"].get<std::string>(), &s.file_xxh3)) {
+    const JsonValue *step = e.find("step"), *time = e.find("time"), *file = e.find("file"), *bytes = e.find("bytes"),
+                    *xxh3 = e.find("xxh3");
+    SeriesStep s;
+    if (e.kind != JsonValue::Kind::kObject || !step || !step->as_int64() || !time || !time->as_double() || !bytes ||
+        !bytes->as_uint64() || !file || !file->as_string() || !xxh3 || !xxh3->as_string() ||
+        !parse_hex64(*xxh3->as_string(), &s.file_xxh3)) {
       return field_error(path, where +
                                    " needs step (integer), time (finite number), file (string), bytes (integer) and "
                                    "xxh3 (16 lower-case hex digits)");
     }
-    s.file = e["file"].get<std::string>();
+    s.step = *step->as_int64();
+    s.time = *time->as_double();
+    s.file_bytes = *bytes->as_uint64();
+    s.file = *file->as_string();
     if (s.file.empty() || s.file.find('\0') != std::string::npos) return field_error(path, where + ": empty file");
     if (!m.steps.empty() && s.step <= m.steps.back().step) {
       return field_error(path, where + ": step " + std::to_string(s.step) + " does not follow step " +
@@ -183,25 +183,30 @@ Result<SeriesManifest> read_series_manifest(const std::string& path) {
 }
 
 std::string encode_series_manifest(const SeriesManifest& m) {
-  using ordered = nlohmann::ordered_json;  // fields in the spec's order, for people reading it
-  ordered j;
-  j["format"] = kFormatName;
-  j["version"] = {m.version_major, m.version_minor};
-  j["writer"] = m.writer;
-  j["pattern"] = m.pattern;
-  j["volume"] = {{"dims", {m.volume.dims[0], m.volume.dims[1], m.volume.dims[2]}},
-                 {"type", voxel_type_name(m.volume.type)},
-                 {"components", m.volume.components},
-                 {"spacing", {m.volume.spacing[0], m.volume.spacing[1], m.volume.spacing[2]}},
-                 {"origin", {m.volume.origin[0], m.volume.origin[1], m.volume.origin[2]}}};
-  j["settings"] = m.settings;
-  ordered steps = ordered::array();
-  for (const SeriesStep& s : m.steps) {
-    steps.push_back(
-        {{"step", s.step}, {"time", s.time}, {"file", s.file}, {"bytes", s.file_bytes}, {"xxh3", hex64(s.file_xxh3)}});
+  // Fields in the spec's order, one step per line: for people reading it as much as for programs.
+  const auto& v = m.volume;
+  auto vec3 = [](const auto& a, auto number) {
+    return "[" + number(a[0]) + ", " + number(a[1]) + ", " + number(a[2]) + "]";
+  };
+  auto integer = [](std::uint64_t x) { return std::to_string(x); };
+  std::string out = "{\n";
+  out += " \"format\": " + json_string(kFormatName) + ",\n";
+  out += " \"version\": [" + std::to_string(m.version_major) + ", " + std::to_string(m.version_minor) + "],\n";
+  out += " \"writer\": " + json_string(m.writer) + ",\n";
+  out += " \"pattern\": " + json_string(m.pattern) + ",\n";
+  out += " \"volume\": {\"dims\": " + vec3(v.dims, integer) + ", \"type\": " + json_string(voxel_type_name(v.type)) +
+         ", \"components\": " + std::to_string(v.components) + ", \"spacing\": " + vec3(v.spacing, json_number) +
+         ", \"origin\": " + vec3(v.origin, json_number) + "},\n";
+  out += " \"settings\": " + json_string(m.settings) + ",\n";
+  out += " \"steps\": [";
+  for (std::size_t i = 0; i < m.steps.size(); ++i) {
+    const SeriesStep& s = m.steps[i];
+    out += std::string(i ? "," : "") + "\n  {\"step\": " + std::to_string(s.step) +
+           ", \"time\": " + json_number(s.time) + ", \"file\": " + json_string(s.file) +
+           ", \"bytes\": " + std::to_string(s.file_bytes) + ", \"xxh3\": " + json_string(hex64(s.file_xxh3)) + "}";
   }
-  j["steps"] = std::move(steps);
-  return j.dump(1, ' ', false, ordered::error_handler_t::replace) + "\n";
+  out += m.steps.empty() ? "]\n}\n" : "\n ]\n}\n";
+  return out;
 }
 
 bool is_series_manifest(const std::string& path) {
