@@ -18,7 +18,7 @@ packages=(
   libmicrohttpd-dev                                 # brick-serve's HTTP/1.1 server
   gfortran                                          # the streaming writer's Fortran module, tested from Fortran
   python3-numpy python3-zarr python3-fsspec python3-aiohttp   # the web views read by zarr-python (over HTTP) in the tests
-  chromium-headless-shell                           # a real browser for web/reader's browser test (software rendering, no GPU)
+  chromium-headless-shell chromium                  # real browsers for web/reader's and web/viewer's tests (software WebGL, no GPU); the tests drive the headless shell
 )
 
 missing=()
