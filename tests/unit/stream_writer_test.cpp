@@ -392,6 +392,43 @@ TEST(JsonText, ParsesStrictlyAndAgreesWithASecondReader) {
   EXPECT_EQ(*detail::parse_json(detail::json_string(all))->as_string(), all);
 }
 
+TEST(SeriesManifest, DamagedManifestsGiveAStatusNeverACrash) {
+  SeriesManifest m;
+  m.volume.dims = {7, 8, 9};
+  for (int i = 0; i < 5; ++i) m.steps.push_back({i * 3, i * 0.5, "s" + std::to_string(i) + ".brick", 100u + i, 7u * i});
+  const std::string good = encode_series_manifest(m);
+  std::mt19937 rng(17);
+  int accepted = 0;
+  for (int trial = 0; trial < 3000; ++trial) {  // flip, drop, insert and truncate bytes (run under ASan in CI)
+    std::string t = good;
+    for (int k = 1 + static_cast<int>(rng() % 4); k > 0 && !t.empty(); --k) {
+      const std::size_t at = rng() % t.size();
+      switch (rng() % 4) {
+        case 0:
+          t[at] = static_cast<char>(rng());
+          break;
+        case 1:
+          t.erase(at, 1 + rng() % 8);
+          break;
+        case 2:
+          t.insert(at, 1, "{}[],:\"\\0-e."[rng() % 13]);
+          break;
+        default:
+          t.resize(at);
+      }
+    }
+    auto r = parse_series_manifest(t, "m.json");
+    if (r.is_ok()) {
+      ++accepted;  // still a valid manifest: then its steps are in order
+      for (std::size_t i = 1; i < r->steps.size(); ++i) EXPECT_LT(r->steps[i - 1].step, r->steps[i].step);
+    } else {
+      EXPECT_TRUE(r.status().code() == ErrorCode::kCorrupt || r.status().code() == ErrorCode::kUnsupported)
+          << r.status().message();
+    }
+  }
+  EXPECT_LT(accepted, 3000);
+}
+
 TEST(StepPattern, FormatsOneIntegerAndNamesTheManifest) {
   auto p = detail::StepPattern::parse("dir/out_%04d.brick");
   ASSERT_TRUE(p.is_ok());

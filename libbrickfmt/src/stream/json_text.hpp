@@ -19,8 +19,8 @@ struct JsonValue {
   enum class Kind { kNull, kBool, kNumber, kString, kArray, kObject };
   Kind kind = Kind::kNull;
   bool boolean = false;
-  std::string text;                                         // kString: decoded; kNumber: as written
-  std::vector<JsonValue> items;                             // kArray
+  std::string text;                                        // kString: decoded; kNumber: as written
+  std::vector<JsonValue> items;                            // kArray
   std::vector<std::pair<std::string, JsonValue>> members;  // kObject, in order
 
   const JsonValue* find(std::string_view key) const;  // kObject's member, or null
