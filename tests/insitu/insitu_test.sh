@@ -197,6 +197,8 @@ if [ "$heat_static" != none ]; then
   ok "a statically linked program is refused with exit 5 and says why"
 fi
 "$capture" --check "$heat" | grep -q "dynamically linked" || fail "brick-capture --check on a dynamic program"
+msg=$("$capture" --capture "pattern=nothing_*.raw;dims=$dims;type=f32" -- "$heat" "$work/launcher" 33 29 27 1 1 2>&1 >/dev/null)
+echo "$msg" | grep -q "opened no file matching nothing_\*.raw" || fail "a program that writes no matching file is not reported: $msg"
 set +e
 "$capture" --capture "pattern=x;dims=1,2;type=f32" -- "$heat" >/dev/null 2>&1
 [ $? = 2 ] || fail "brick-capture with an invalid spec does not exit 2"

@@ -110,6 +110,9 @@ int main(int argc, char** argv) {
   const std::string joined = library + (preload && *preload ? std::string(":") + preload : std::string());
   ::setenv("LD_PRELOAD", joined.c_str(), 1);
   ::setenv("BRICK_CAPTURE", spec.c_str(), 1);
+  // exec keeps the process id: the interposer knows the program it was launched for, and
+  // says at its exit if that program opened no matching file at all.
+  ::setenv("BRICK_CAPTURE_PROGRAM_PID", std::to_string(::getpid()).c_str(), 1);
   if (!quiet && config->verbose) std::fprintf(stderr, "brick-capture: %s\n", elf.reason.c_str());
   ::execvp(argv[i], argv + i);
   std::fprintf(stderr, "brick-capture: error: cannot run %s: %s\n", argv[i], std::strerror(errno));

@@ -317,6 +317,12 @@ void Runtime::at_exit() {
     if (brickfmt_stream_close(stream_) != BRICKFMT_OK) log_line(brickfmt_stream_last_error());
     stream_ = nullptr;
   }
+  const char* launched = std::getenv("BRICK_CAPTURE_PROGRAM_PID");
+  if (opened_.load() == 0 && launched && std::to_string(::getpid()) == launched) {
+    log_line("the program opened no file matching " + config_.pattern +
+             " for writing: if it writes such files, it does so where the capture cannot see (raw system calls, "
+             "io_uring, a statically linked helper) or in child processes (each reports for itself)");
+  }
   if (config_.verbose || failed_.load() > 0) {
     log_line(std::to_string(opened_.load()) + " file(s) captured: " + std::to_string(written_.load()) + " complete, " +
              std::to_string(failed_.load()) + " failed" +
