@@ -10,6 +10,8 @@
  *     threads          open/pwrite from two threads at once, each writing every other z slice
  *     fork             fwrite half, fork a child that writes a dump of its own (heat_child_K.raw)
  *                      and exits, wait for it, fwrite the rest
+ *     exec             (one step) write half of the dump, then exec itself to write the rest
+ *                      (zeros) to the inherited descriptor: heat_sim --finish FD BYTES
  * Prints "step K compute_s C write_s W cpu_s T" per step on stdout (wall seconds computing and
  * writing, and this thread's CPU seconds for both); exit 0, or 1 if a write fails. */
 #include <fcntl.h>
@@ -48,6 +50,17 @@ static void* write_every_other_slice(void* arg) {
 }
 
 int main(int argc, char** argv) {
+  if (argc == 4 && strcmp(argv[1], "--finish") == 0) { /* the exec'd half of mode exec */
+    const int fd = atoi(argv[2]);
+    size_t left = strtoull(argv[3], 0, 10);
+    static char zeros[1 << 16];
+    while (left > 0) {
+      const ssize_t w = write(fd, zeros, left < sizeof zeros ? left : sizeof zeros);
+      if (w <= 0) return 1;
+      left -= (size_t)w;
+    }
+    return close(fd) == 0 ? 0 : 1;
+  }
   if (argc < 7) {
     fprintf(stderr, "usage: heat_sim DIR NX NY NZ STEPS ITERS [fwrite|rows|write|pwrite-shuffled|header]\n");
     return 2;
@@ -98,6 +111,15 @@ int main(int argc, char** argv) {
       write_every_other_slice(&a);
       pthread_join(t, NULL);
       ok = close(fd) == 0 && a.ok && b.ok;
+    } else if (strcmp(mode, "exec") == 0) {
+      const int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const size_t half = n / 2 * sizeof(float);
+      if (fd < 0 || write(fd, u, half) != (ssize_t)half) return 1;
+      char fd_text[16], rest[32];
+      snprintf(fd_text, sizeof fd_text, "%d", fd);
+      snprintf(rest, sizeof rest, "%zu", n * sizeof(float) - half);
+      execl(argv[0], argv[0], "--finish", fd_text, rest, (char*)0);
+      return 1;
     } else if (strcmp(mode, "fork") == 0) {
       FILE* f = fopen(path, "wb");
       if (!f) return 1;

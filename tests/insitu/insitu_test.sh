@@ -173,6 +173,12 @@ rc=$(heat_run "$d" pwrite-shuffled LD_PRELOAD="$lib" BRICK_CAPTURE="pattern=heat
 [ "$rc" = 0 ] || fail "reorder=0: exit code $rc"
 check_intact "out-of-order writes with reorder=0" "$d" pwrite-shuffled
 expect_log "out-of-order writes with reorder=0" "$d.stderr" "ahead of the next contiguous byte"
+d="$work/exec"  # the program execs with the file open: its step dies with the old image
+rc=$(heat_run "$d" exec LD_PRELOAD="$lib" BRICK_CAPTURE="pattern=heat_*.raw;dims=$dims;type=f32")
+[ "$rc" = 0 ] || fail "exec: exit code $rc"
+[ "$(stat -c %s "$d/heat_0000.raw")" = 103356 ] || fail "exec: the dump is not whole"
+ls "$d"/*.brick >/dev/null 2>&1 && fail "exec: a .brick file was left"
+expect_log "exec" "$d.stderr" "(exec) while writing it"
 d="$work/exitcode" && mkdir -p "$d" && chmod 0555 "$d"
 set +e
 LD_PRELOAD="$lib" BRICK_CAPTURE="pattern=heat_*.raw;dims=$dims;type=f32" "$heat" "$d/missing" 33 29 27 1 1 >/dev/null 2>&1
@@ -181,7 +187,7 @@ rc=$?
 plain_rc=$?
 set -e
 [ "$rc" = "$plain_rc" ] && [ "$rc" != 0 ] || fail "a failing program's exit code: $rc under capture, $plain_rc without"
-ok "failing captures (invalid dims, unwritable or uncreatable target, short dump, reorder=0): exit codes and dumps intact, reasons logged"
+ok "failing captures (invalid dims, unwritable or uncreatable target, short dump, reorder=0, exec mid-file): exit codes and dumps intact, reasons logged"
 
 # 5. A statically linked program is reported, not run.
 if [ "$heat_static" != none ]; then

@@ -287,6 +287,17 @@ void Runtime::note_freopen(const char* path) {
   }
 }
 
+void Runtime::note_exec(const char* program) noexcept {
+  try {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (active_) {
+      log_line(active_->raw_path() + ": not captured: the program runs " + (program ? program : "?") +
+               " (exec) while writing it; the raw file is what the programs write");
+    }
+  } catch (...) {
+  }
+}
+
 void Runtime::remember_file(FILE* f, Capture* c) {
   std::lock_guard<std::mutex> lock(mutex_);
   files_.emplace_back(f, c);

@@ -100,6 +100,7 @@ class Runtime {
   const CaptureConfig& config() const { return config_; }
   void count(bool written) { (written ? written_ : failed_).fetch_add(1); }
   void note_freopen(const char* path);
+  void note_exec(const char* program) noexcept;  // says so when a capture dies with the process image
   void at_exit();
   std::mutex& mutex_for_fork() { return mutex_; }
   void remember_file(FILE* f, Capture* c);

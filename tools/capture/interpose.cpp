@@ -14,6 +14,7 @@
 #include <sys/uio.h>
 #include <unistd.h>
 #include <string>
+#include <vector>
 
 #include "capture_log.hpp"
 #include "capture_runtime.hpp"
@@ -265,6 +266,53 @@ int fcntl64(int fd, int cmd, ...) {
   const int r = BRICK_REAL(fcntl64)(fd, cmd, arg);
   if (cmd == F_DUPFD || cmd == F_DUPFD_CLOEXEC) return dup_hook(fd, r);
   return r;
+}
+
+// exec replaces the process with the capture's state: a file being captured then gives
+// no .brick (its step dies with the old image; the raw file is the program's as ever).
+int execve(const char* path, char* const argv[], char* const envp[]) {
+  if (Runtime* r = Runtime::get()) r->note_exec(path);
+  return BRICK_REAL(execve)(path, argv, envp);
+}
+int execv(const char* path, char* const argv[]) {
+  if (Runtime* r = Runtime::get()) r->note_exec(path);
+  return BRICK_REAL(execv)(path, argv);
+}
+int execvp(const char* file, char* const argv[]) {
+  if (Runtime* r = Runtime::get()) r->note_exec(file);
+  return BRICK_REAL(execvp)(file, argv);
+}
+int execvpe(const char* file, char* const argv[], char* const envp[]) {
+  if (Runtime* r = Runtime::get()) r->note_exec(file);
+  return BRICK_REAL(execvpe)(file, argv, envp);
+}
+
+// The list forms (variadic) gather their arguments and go through the vector forms, as
+// glibc's own do.
+int execl(const char* path, const char* arg, ...) {
+  std::vector<char*> argv{const_cast<char*>(arg)};
+  va_list ap;
+  va_start(ap, arg);
+  while (argv.back()) argv.push_back(va_arg(ap, char*));
+  va_end(ap);
+  return execv(path, argv.data());
+}
+int execlp(const char* file, const char* arg, ...) {
+  std::vector<char*> argv{const_cast<char*>(arg)};
+  va_list ap;
+  va_start(ap, arg);
+  while (argv.back()) argv.push_back(va_arg(ap, char*));
+  va_end(ap);
+  return execvp(file, argv.data());
+}
+int execle(const char* path, const char* arg, ...) {
+  std::vector<char*> argv{const_cast<char*>(arg)};
+  va_list ap;
+  va_start(ap, arg);
+  while (argv.back()) argv.push_back(va_arg(ap, char*));
+  char* const* envp = va_arg(ap, char* const*);
+  va_end(ap);
+  return execve(path, argv.data(), envp);
 }
 
 }  // extern "C"
