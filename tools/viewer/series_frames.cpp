@@ -29,9 +29,9 @@ brickfmt::Status select_steps(const brickfmt::SeriesManifest& series, std::optio
   return brickfmt::Status::ok();
 }
 
-brickfmt::Result<std::string> series_value_range(const brickfmt::SeriesManifest& series,
-                                                 const std::vector<const brickfmt::SeriesStep*>& steps,
-                                                 std::uint32_t component) {
+brickfmt::Result<std::pair<double, double>> series_value_range(const brickfmt::SeriesManifest& series,
+                                                               const std::vector<const brickfmt::SeriesStep*>& steps,
+                                                               std::uint32_t component) {
   double lo = INFINITY, hi = -INFINITY;
   for (const brickfmt::SeriesStep* s : steps) {
     VolumeOpenOptions o;
@@ -42,9 +42,7 @@ brickfmt::Result<std::string> series_value_range(const brickfmt::SeriesManifest&
     hi = std::max(hi, v->hi);
   }
   if (!(hi > lo)) hi = lo + 1;  // constant over every step: any range that holds it
-  char text[64];
-  std::snprintf(text, sizeof text, "%.17g,%.17g", lo, hi);
-  return std::string(text);
+  return std::pair{lo, hi};
 }
 
 std::string numbered_step(const std::string& path, std::int64_t step) {
@@ -53,6 +51,19 @@ std::string numbered_step(const std::string& path, std::int64_t step) {
   char num[32];
   std::snprintf(num, sizeof num, "-%04lld", static_cast<long long>(step));
   return (p.parent_path() / (p.stem().string() + num + p.extension().string())).string();
+}
+
+ViewRequest step_request(const ViewRequest& q, const brickfmt::SeriesManifest& series, const brickfmt::SeriesStep& step,
+                         bool numbered) {
+  ViewRequest one = q;
+  one.input = one.volume.path = brickfmt::series_step_path(series, step);
+  one.step.reset();
+  if (numbered) {
+    one.out.image = numbered_step(q.out.image, step.step);
+    one.out.stats = numbered_step(q.out.stats, step.step);
+    one.out.classify = numbered_step(q.out.classify, step.step);
+  }
+  return one;
 }
 
 }  // namespace brickview

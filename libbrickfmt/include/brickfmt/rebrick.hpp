@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "brickfmt/brick_cache.hpp"
+#include "brickfmt/export.hpp"
 #include "brickfmt/format.hpp"
 #include "brickfmt/reader.hpp"
 #include "brickfmt/slab_source.hpp"
@@ -32,7 +33,7 @@ struct RebrickedRecord {
   bool exact = false;
 };
 
-class RebrickedView {
+class BRICKFMT_API RebrickedView {
  public:
   // Errors: kInvalidArgument (inner size 0 or larger than the stored one, ghost > 4).
   static Result<RebrickedView> create(BrickCache& cache, const Vec3u& inner, std::uint32_t ghost);
@@ -41,7 +42,10 @@ class RebrickedView {
   std::uint32_t ghost() const { return ghost_; }
   std::size_t level_count() const;
   // The level with the small brick grid.
-  const LevelGeometry& level(std::size_t k) const { return levels_.at(k); }
+  const LevelGeometry& level(std::size_t k) const {
+    if (k >= levels_.size()) detail::fail_precondition("RebrickedView::level: level index outside the file");
+    return levels_[k];
+  }
   Vec3u brick_dims(std::size_t k, const Vec3u& pos, bool with_ghosts) const;
   std::size_t brick_bytes(std::size_t k, const Vec3u& pos, bool with_ghosts) const;
 
@@ -69,7 +73,7 @@ class RebrickedView {
 // Level L of a .brick file as a SlabSource (through a cache), so that a file can
 // be converted again — with other bricks, ghosts, codec or layout — without the
 // original input. Slabs come from one row of stored bricks at a time.
-class BrickFileSource final : public SlabSource {
+class BRICKFMT_API BrickFileSource final : public SlabSource {
  public:
   BrickFileSource(BrickCache& cache, std::size_t level = 0);
   const VolumeDesc& describe() const override { return desc_; }

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "brickfmt/export.hpp"
 #include "brickfmt/status.hpp"
 #include "brickfmt/types.hpp"
 
@@ -45,23 +46,23 @@ struct SeriesManifest {
 // range, steps strictly increasing. Reads at most 256 MiB.
 // Errors: kIo (cannot read), kCorrupt (not a series manifest, a field wrong: the message
 // names it), kUnsupported (another major version).
-Result<SeriesManifest> read_series_manifest(const std::string& path);
-Result<SeriesManifest> parse_series_manifest(const std::string& json_text, const std::string& path);
+BRICKFMT_API Result<SeriesManifest> read_series_manifest(const std::string& path);
+BRICKFMT_API Result<SeriesManifest> parse_series_manifest(const std::string& json_text, const std::string& path);
 // The JSON text of a manifest (what the writers store), ending in a newline.
-std::string encode_series_manifest(const SeriesManifest& manifest);
+BRICKFMT_API std::string encode_series_manifest(const SeriesManifest& manifest);
 
 // True when the file starts like a series manifest (a JSON object naming the format), so
 // tools can take a manifest wherever they take a .brick file.
-bool is_series_manifest(const std::string& path);
+BRICKFMT_API bool is_series_manifest(const std::string& path);
 
 // The step with this index, or null.
-const SeriesStep* find_series_step(const SeriesManifest& manifest, std::int64_t step);
+BRICKFMT_API const SeriesStep* find_series_step(const SeriesManifest& manifest, std::int64_t step);
 // The step's file: `file` resolved against the manifest's directory.
-std::string series_step_path(const SeriesManifest& manifest, const SeriesStep& step);
+BRICKFMT_API std::string series_step_path(const SeriesManifest& manifest, const SeriesStep& step);
 // Checks the step's file against the manifest: size and XXH3-64 of its bytes.
 // Errors: kIo (missing, unreadable), kCorrupt (size or checksum differ: names both values).
-Status verify_series_step(const SeriesManifest& manifest, const SeriesStep& step);
+BRICKFMT_API Status verify_series_step(const SeriesManifest& manifest, const SeriesStep& step);
 // XXH3-64 (seed 0) of a whole file, read in large pieces. Errors: kIo.
-Result<std::uint64_t> checksum_whole_file(const std::string& path, std::uint64_t* bytes);
+BRICKFMT_API Result<std::uint64_t> checksum_whole_file(const std::string& path, std::uint64_t* bytes);
 
 }  // namespace brickfmt

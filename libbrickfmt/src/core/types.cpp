@@ -1,5 +1,4 @@
 #include "brickfmt/types.hpp"
-
 #include "brickfmt/status.hpp"
 
 namespace brickfmt {

@@ -12,33 +12,25 @@ Status bad(std::string_view key, std::string_view value, const std::string& want
   return invalid_argument("stream option " + std::string(key) + "='" + std::string(value) + "': " + want);
 }
 
-// brick-convert's --sub-brick-stats: none, auto, or sizes like 16,32 or 16:2.
-Result<std::vector<SubBrickShape>> sub_brick_shapes(const StreamSettings& s, const BuildOptions& opt) {
+// brick-convert's --sub-brick-stats: none (no tables), auto (unset: the library's rule,
+// resolve_build_options), or sizes like 16,32 or 16:2 (the ghost defaults to the file's).
+Result<std::optional<std::vector<SubBrickShape>>> sub_brick_shapes(const StreamSettings& s) {
+  if (s.sub_brick_stats == "auto") return std::optional<std::vector<SubBrickShape>>();
   std::vector<SubBrickShape> shapes;
-  const bool lossy = opt.codec.id == CodecId::kZfp || opt.quantize_bits != 0;
-  if (s.sub_brick_stats == "none" || (s.sub_brick_stats == "auto" && lossy)) return shapes;
-  if (s.sub_brick_stats == "auto") {
-    if (opt.brick_inner[0] > 32 || opt.brick_inner[1] > 32 || opt.brick_inner[2] > 32) {
-      SubBrickShape shape;
-      for (int i = 0; i < 3; ++i) shape.inner[i] = std::min<std::uint64_t>(32, opt.brick_inner[i]);
-      shape.ghost = opt.ghost;
-      shapes.push_back(shape);
-    }
-    return shapes;
-  }
+  if (s.sub_brick_stats == "none") return std::optional(shapes);
   std::string list = s.sub_brick_stats + ",";
   for (std::size_t start = 0, comma; (comma = list.find(',', start)) != std::string::npos; start = comma + 1) {
     const std::string item = list.substr(start, comma - start);
     const std::size_t colon = item.find(':');
     auto n = parse_decimal(item.substr(0, colon), 4096);
     auto g =
-        colon == std::string::npos ? std::optional<std::uint64_t>(opt.ghost) : parse_decimal(item.substr(colon + 1), 4);
+        colon == std::string::npos ? std::optional<std::uint64_t>(s.ghost) : parse_decimal(item.substr(colon + 1), 4);
     if (!n || *n == 0 || !g) {
       return bad("sub-brick-stats", s.sub_brick_stats, "want none, auto or sizes like 16,32 or 16:2");
     }
     shapes.push_back({{*n, *n, *n}, static_cast<std::uint32_t>(*g)});
   }
-  return shapes;
+  return std::optional(shapes);
 }
 
 }  // namespace
@@ -64,7 +56,7 @@ Status set_stream_setting(StreamSettings& s, std::string_view key, std::string_v
     BRICKFMT_RETURN_IF_ERROR(parse_codec_spec(value).status().with_context("stream option codec: "));
     s.codec = value;
   } else if (key == "shuffle") {
-    if (value != "auto" && value != "on" && value != "off") return bad(key, value, "want auto, on or off");
+    if (!parse_shuffle_mode(value)) return bad(key, value, "want auto, on or off");
     s.shuffle = value;
   } else if (key == "quantize") {
     BRICKFMT_ASSIGN_OR_RETURN(std::uint64_t v, number(0xffffffffu));
@@ -75,12 +67,11 @@ Status set_stream_setting(StreamSettings& s, std::string_view key, std::string_v
   } else if (key == "seed") {
     BRICKFMT_ASSIGN_OR_RETURN(s.seed, number(~std::uint64_t{0}));
   } else if (key == "filter") {
-    if (!parse_filter(value)) return bad(key, value, "want mean, median, min, max, mode or nearest");
+    if (!parse_downsample_filter(value)) return bad(key, value, "want mean, median, min, max, mode or nearest");
     s.filter = value;
   } else if (key == "sub-brick-stats") {
     s.sub_brick_stats = value;
-    BuildOptions probe;  // checks the list's syntax now; the shapes are made at open
-    BRICKFMT_RETURN_IF_ERROR(sub_brick_shapes(s, probe).status());
+    BRICKFMT_RETURN_IF_ERROR(sub_brick_shapes(s).status());  // the list's syntax now; the shapes at open
   } else if (key == "memory") {
     BRICKFMT_ASSIGN_OR_RETURN(s.memory, size(false));
   } else if (key == "threads") {
@@ -115,23 +106,23 @@ Result<BuildOptions> to_build_options(const StreamSettings& s) {
   BuildOptions opt;
   opt.brick_inner = *parse_vec3u_text(s.brick, true);
   opt.ghost = s.ghost;
-  BRICKFMT_ASSIGN_OR_RETURN(opt.codec, parse_codec_spec(s.codec));
-  opt.shuffle = s.shuffle == "on" ? ShuffleMode::kOn : s.shuffle == "off" ? ShuffleMode::kOff : ShuffleMode::kAuto;
-  opt.quantize_bits = s.quantize;
+  BRICKFMT_ASSIGN_OR_RETURN(const CodecSpec codec, parse_codec_spec(s.codec));
+  opt.chain = make_codec_chain(codec, *parse_shuffle_mode(s.shuffle), s.quantize);
   opt.layout = *parse_layout(s.layout);
   opt.layout_seed = s.seed;
-  opt.filter = *parse_filter(s.filter);
+  opt.downsample = *parse_downsample_filter(s.filter);
   opt.memory_budget = s.memory;
   opt.threads = s.threads;
   opt.fsync = s.fsync;
-  BRICKFMT_ASSIGN_OR_RETURN(opt.sub_brick_stats, sub_brick_shapes(s, opt));
+  BRICKFMT_ASSIGN_OR_RETURN(opt.sub_brick_stats, sub_brick_shapes(s));
   // brick-convert's provenance, entry for entry (tools/converter: "the settings, not the command line").
-  opt.extra_metadata = {
-      {"converter", std::string("brick-convert ") + library_version()},
-      {"converter_settings", "brick=" + s.brick + " ghost=" + std::to_string(s.ghost) +
-                                 " codec=" + to_string(opt.codec) + " shuffle=" + s.shuffle + " layout=" + s.layout +
-                                 " filter=" + s.filter + (s.quantize ? " quantize=" + std::to_string(s.quantize) : "")},
-      {"withheld_metadata", "1 source field(s) that may identify a patient (convert with --keep-phi to keep them)"}};
+  opt.extra_metadata = {{"converter", std::string("brick-convert ") + library_version()},
+                        {"converter_settings", "brick=" + s.brick + " ghost=" + std::to_string(s.ghost) +
+                                                   " codec=" + to_string(opt.chain.codec) + " shuffle=" + s.shuffle +
+                                                   " layout=" + s.layout + " filter=" + s.filter +
+                                                   (s.quantize ? " quantize=" + std::to_string(s.quantize) : "")},
+                        // The raw importer's one withheld field (its file name), recorded as a count (spec §12).
+                        {"withheld_metadata", "1"}};
   return opt;
 }
 

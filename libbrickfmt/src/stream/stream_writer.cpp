@@ -10,7 +10,6 @@
 #include <filesystem>
 
 #include "brickfmt/version.hpp"
-#include "build/build_plan.hpp"
 #include "io/output_file.hpp"
 
 namespace brickfmt::detail {
@@ -91,10 +90,11 @@ Result<StreamWriter::Prepared> StreamWriter::prepare(const std::string& pattern_
   desc.metadata = raw_dump_metadata();
   // What build_file will check, checked now: a simulation learns of a bad option at open,
   // not after computing its first step.
-  BRICKFMT_ASSIGN_OR_RETURN(BuildPlan plan, resolve_build_plan(desc, options));
-  if (plan.working_bytes > plan.memory_budget) {
-    return out_of_memory("the memory budget of " + std::to_string(plan.memory_budget >> 20) + " MiB cannot hold the " +
-                         std::to_string((plan.working_bytes + (1 << 20) - 1) >> 20) +
+  BRICKFMT_ASSIGN_OR_RETURN(const BuildOptions resolved, resolve_build_options(desc, options));
+  const std::uint64_t working_bytes = estimate_build_memory(desc, resolved);
+  if (working_bytes > resolved.memory_budget) {
+    return out_of_memory("the memory budget of " + std::to_string(resolved.memory_budget >> 20) +
+                         " MiB cannot hold the " + std::to_string((working_bytes + (1 << 20) - 1) >> 20) +
                          " MiB of buffers the builder needs for this volume; raise memory= or use a smaller brick");
   }
   std::uint64_t bytes = 0;
