@@ -66,6 +66,27 @@ expect "view: bad --policy" 2 "frame-aware or lru" -- "$view" "$s" -o "$work/x.p
 expect "view: --size with trailing text" 2 "--size must be WxH" -- "$view" "$s" -o "$work/x.png" --size 64x48px
 expect "view: --size over 64 Mpixels" 2 "64 Mpixels" -- "$view" "$s" -o "$work/x.png" --size 16384x8192
 absent "view: no image after a usage error" "$work/x.png"
+# A series manifest (spec/SERIES.md) where a .brick file goes: the same usage errors, and
+# --step's own (their checksums are not read: nothing here verifies).
+series="$work/s.series.json"
+printf '{"format": "brickfmt-series", "version": [1, 0], "writer": "cli_usage", "pattern": "s_%%d.brick",
+ "volume": {"dims": [24, 24, 24], "type": "uint8", "components": 1, "spacing": [1, 1, 1], "origin": [0, 0, 0]},
+ "settings": "brick=8 ghost=1", "steps": [{"step": 0, "time": 0, "file": "s.brick", "bytes": %s,
+ "xxh3": "0000000000000000"}, {"step": 3, "time": 1.5, "file": "s.brick", "bytes": %s, "xxh3": "0000000000000000"}]}\n' \
+  "$(stat -c %s "$s")" "$(stat -c %s "$s")" >"$series"
+expect "inspect: a series' step" 0 '"dims"' -- "$inspect" "$series" --step 3 --json
+expect "inspect: bad --rebrick before the series" 2 "INNER\[,GHOST\]" -- "$inspect" "$series" --rebrick 8x --bricks
+expect "inspect: --step is a number" 2 "step" -- "$inspect" "$series" --step three
+expect "inspect: --step on a single file" 2 "not a series manifest" -- "$inspect" "$s" --step 0
+expect "inspect: no such step" 2 "steps 0 .. 3, 2 of them" -- "$inspect" "$series" --step 1
+expect "inspect: an extraction needs --step" 2 "one step's file (--step K)" -- \
+  "$inspect" "$series" --extract-level 0 -o "$work/l.raw"
+absent "inspect: no extraction from a series without --step" "$work/l.raw"
+expect "view: bad --mode before the series" 2 "dvr, mip or iso" -- "$view" "$series" -o "$work/v.png" --mode surface
+expect "view: --frames over a series" 2 "the frames are its steps" -- "$view" "$series" -o "$work/v.png" --frames 3
+expect "view: --step on a single file" 2 "needs a series manifest" -- "$view" "$s" -o "$work/v.png" --step 0
+expect "view: no such step" 2 "no such step" -- "$view" "$series" -o "$work/v.png" --step 1
+absent "view: no image after a series usage error" "$work/v.png"
 # brick-bench checks its lossy items and budgets before it builds anything (integer data skips
 # lossy settings, but a bad item is still a mistake on the command line).
 mkdir "$work/bw"
