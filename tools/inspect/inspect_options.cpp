@@ -50,24 +50,6 @@ InspectAction action_of(const InspectArgs& a) {
 
 }  // namespace
 
-const char* action_option(InspectAction action) {
-  switch (action) {
-    case InspectAction::kExtractLevel:
-      return "--extract-level";
-    case InspectAction::kExtractBrick:
-      return "--extract-brick";
-    case InspectAction::kVerify:
-      return "--verify";
-    case InspectAction::kCheckLevels:
-      return "--check-levels";
-    case InspectAction::kBricks:
-      return "--bricks";
-    case InspectAction::kDescribe:
-      break;
-  }
-  return "";
-}
-
 void add_inspect_options(CLI::App& app, InspectArgs& a) {
   app.add_option("file", a.path, ".brick file, or a series manifest (spec/SERIES.md)")->required();
   app.add_option("--step", a.step, "K: with a series manifest, work on step K's file");

@@ -26,8 +26,6 @@ void add_inspect_options(CLI::App& app, InspectArgs& args);
 
 // What one run does; the first that applies, in this order.
 enum class InspectAction { kExtractLevel, kExtractBrick, kVerify, kCheckLevels, kBricks, kDescribe };
-// The option that asks for it ("--verify"; "" for kDescribe).
-const char* action_option(InspectAction action);
 
 // --rebrick INNER[,GHOST]: small bricks served by the runtime rebricker.
 struct RebrickSpec {

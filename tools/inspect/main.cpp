@@ -158,8 +158,9 @@ int run(const InspectRequest& q) {
     return run_file(on_file);
   }
   if (q.action != InspectAction::kDescribe && q.action != InspectAction::kVerify)
-    return fail(brickfmt::invalid_argument(q.path + " is a series manifest: " + action_option(q.action) +
-                                           " works on one step's file (--step K)"));
+    return fail(brickfmt::invalid_argument(q.path +
+                                           " is a series manifest: --extract-level, --extract-brick, --check-levels "
+                                           "and --bricks work on one step's file (--step K)"));
   return inspect_series(series, q.common.json, q.action == InspectAction::kVerify);
 }
 
