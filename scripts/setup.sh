@@ -18,6 +18,7 @@ packages=(
   fonts-dejavu-core                                    # the font brick-bench labels its charts with
   libgdcm-dev libgdcm-tools python3-pydicom dcmtk   # DICOM importer; gdcmconv/gdcmraw, dcmdrle and pydicom's real DICOM files, for the tests
   libmicrohttpd-dev                                 # brick-serve's HTTP/1.1 server
+  gfortran                                          # the streaming writer's Fortran module, tested from Fortran
   python3-numpy python3-zarr python3-fsspec python3-aiohttp   # the web views read by zarr-python (over HTTP) in the tests
   chromium-headless-shell chromium                  # real browsers for web/reader's and web/viewer's tests (software WebGL, no GPU); the tests drive the headless shell
   python3-dev pybind11-dev python3-pytest           # the Python module (python/; numpy above) and its tests

@@ -17,7 +17,8 @@ endif()
 #   brickfmt_tests           the public API, through the shared library, with the tools'
 #                            libraries (importers, renderer, bench, converter) it is checked with;
 #   brickfmt_internal_tests  codecs, filters and lossy transforms through their internal
-#                            headers, linked against the static brickfmt_internal only.
+#                            headers, and the streaming writer's settings, step patterns and
+#                            JSON text, linked against the static brickfmt_internal only.
 file(GLOB BRICKFMT_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(brickfmt_tests ${BRICKFMT_UNIT_TESTS})
 # The spec reader (unit/spec_reader_test.cpp) decodes payloads itself, straight from the codec libraries (zfp included).
@@ -35,6 +36,8 @@ target_link_libraries(brickfmt_tests PRIVATE PkgConfig::GMP_MPFR)
 # The renderer tests render through brick-view's library; the converter's parse step and
 # privacy filter come from brick-convert's.
 target_link_libraries(brickfmt_tests PRIVATE brick_render brick_bench_core brick_convert_core)
+# The capture interposer's pure parts (tools/capture): configuration and reordering.
+target_link_libraries(brickfmt_tests PRIVATE brick_capture_core)
 target_include_directories(brickfmt_tests PRIVATE ${XXHASH_INCLUDE_DIRS} ${ZFP_INCLUDE_DIR}
                            ${CMAKE_CURRENT_SOURCE_DIR}/support ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(brickfmt_tests PRIVATE ${BRICKFMT_WARNINGS})
@@ -42,7 +45,9 @@ gtest_discover_tests(brickfmt_tests DISCOVERY_TIMEOUT 60)
 
 file(GLOB BRICKFMT_INTERNAL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cpp)
 add_executable(brickfmt_internal_tests ${BRICKFMT_INTERNAL_TESTS})
-target_link_libraries(brickfmt_internal_tests PRIVATE brickfmt_internal GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
+# (nlohmann's JSON reader cross-checks the series manifest's own, internal/stream_writer_test.cpp.)
+target_link_libraries(brickfmt_internal_tests PRIVATE brickfmt_internal GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS}
+                                                      nlohmann_json::nlohmann_json)
 # Exact float means (internal/exact_mean_test.cpp): the cascade's kernels and brick-inspect
 # --check-levels' own exact mean, both against the GMP/MPFR reference.
 target_link_libraries(brickfmt_internal_tests PRIVATE PkgConfig::GMP_MPFR brick_inspect_exact_mean)
@@ -125,3 +130,6 @@ if(NOT BRICKFMT_SANITIZE)
   set_tests_properties(js_viewer PROPERTIES TIMEOUT 900 PROCESSORS 2 ENVIRONMENT
     "BRICK_CONVERT=$<TARGET_FILE:brick-convert>;BRICK_VIEW=$<TARGET_FILE:brick-view>;BRICK_SERVE=$<TARGET_FILE:brick-serve>")
 endif()
+
+# In-situ output: the streaming writer and the capture interposer (tests/insitu).
+add_subdirectory(insitu)

@@ -6,7 +6,10 @@
 #   tests/layering/check_exports.sh path/to/libbrickfmt.so
 set -euo pipefail
 lib="$1"
-ceiling=140  # 122 at the time of writing (0.1.0, format 1.2)
+# 122 at the time of writing (0.1.0, format 1.2); ~127 with the hardening and Python's box reader; ~161 with in-situ
+# output (issue 17: the 21 functions of the C ABI brickfmt/stream.h, 8 of series.hpp, 5 of
+# value_text.hpp), so the ceiling moved from 140 to 175.
+ceiling=175
 symbols="$(nm -D --defined-only -C "$lib" | cut -d' ' -f3-)"
 count="$(printf '%s\n' "$symbols" | grep -c . || true)"
 failures=0
@@ -16,13 +19,15 @@ if [ -n "$detail" ]; then
   printf '%s\n' "$detail" | head -20 >&2
   failures=$((failures + 1))
 fi
-foreign="$(printf '%s\n' "$symbols" | grep -vE '^((typeinfo|typeinfo name|vtable) for )?brickfmt::' || true)"
+# The C ABI of brickfmt/stream.h is the one export outside the namespace.
+foreign="$(printf '%s\n' "$symbols" | grep -vE '^((typeinfo|typeinfo name|vtable) for )?brickfmt::|^brickfmt_stream_[a-z_]+$' || true)"
 if [ -n "$foreign" ]; then
   echo "exports: symbols outside the brickfmt namespace (template instantiations?):" >&2
   printf '%s\n' "$foreign" | head -20 >&2
   failures=$((failures + 1))
 fi
-for needed in 'brickfmt::build_file(' 'brickfmt::Reader::open(' 'brickfmt::make_brick_order(' 'typeinfo for brickfmt::SlabSource'; do
+for needed in 'brickfmt::build_file(' 'brickfmt::Reader::open(' 'brickfmt::make_brick_order(' 'typeinfo for brickfmt::SlabSource' \
+  'brickfmt::read_series_manifest(' 'brickfmt_stream_open'; do
   printf '%s\n' "$symbols" | grep -qF "$needed" || { echo "exports: $needed is missing" >&2; failures=$((failures + 1)); }
 done
 if [ "$count" -gt "$ceiling" ]; then

@@ -5,7 +5,7 @@
 # Rules:
 #   tools/, bench/        library headers only as public <brickfmt/...>; nothing of libbrickfmt/src or layout/
 #   layout/               its own files, brickfmt/layout.hpp (and export.hpp), the C++ standard library
-#   include/brickfmt/     other public headers and the C++ standard library only
+#   include/brickfmt/     other public headers and the C++ standard library only (a C header: the C one's)
 #   libbrickfmt/src/ROOM  the rooms ROOM may use (table below); never importer, image, terminal or CLI code
 #   tests/unit/           the public API (tests of internals live in tests/internal/ and link brickfmt_internal)
 #   CMake                 libbrickfmt/src is on no include path but the library's; tests compile no tool source
@@ -27,6 +27,7 @@ declare -A may_use=(
   [builder]="core codec io format builder"
   [cache]="core format cache"
   [render]="core format cache render"
+  [stream]="core io stream"
 )
 # Code the format library must never see: importers' libraries, images, terminals, command lines.
 forbidden_in_library='^(gdcm|netcdf|hdf5|H5|OpenImageIO/|png|tiff|jpeg|openjpeg|CLI/|nlohmann/|termios|sys/ioctl|curses|ncurses)'
@@ -40,6 +41,8 @@ includes() {
 sources_in() { git ls-files -co --exclude-standard -- "$@" | grep -E '\.(c|h|cc|cpp|hpp)$' | while read -r f; do [ -f "$f" ] && echo "$f"; done; }
 is_public_header() { [ -f "libbrickfmt/include/$1" ]; }
 is_std_header() { [[ "$1" != */* && "$1" != *.* ]]; }
+# The C standard headers a public C header (brickfmt/stream.h) may use.
+is_c_std_header() { [[ "$1" =~ ^(stddef|stdint|stdbool)\.h$ ]]; }
 
 # 1. tools/ and bench/: the public API of the library, and the tools' own headers.
 mapfile -t files < <(sources_in tools bench)
@@ -75,6 +78,7 @@ mapfile -t files < <(sources_in libbrickfmt/include)
 while IFS=: read -r file line inc; do
   name="${inc#<}"
   if [[ "$inc" == \<* ]]; then
+    [[ "$file" == *.h ]] && is_c_std_header "$name" && continue
     is_std_header "$name" || fail "$file:$line includes <$name>: public headers need only the C++ standard library"
   else
     { [[ "$name" == brickfmt/* ]] && is_public_header "$name"; } ||

@@ -51,7 +51,8 @@ InspectAction action_of(const InspectArgs& a) {
 }  // namespace
 
 void add_inspect_options(CLI::App& app, InspectArgs& a) {
-  app.add_option("file", a.path, ".brick file")->required();
+  app.add_option("file", a.path, ".brick file, or a series manifest (spec/SERIES.md)")->required();
+  app.add_option("--step", a.step, "K: with a series manifest, work on step K's file");
   app.add_flag("--bricks", a.bricks, "list every brick record (with --json: as JSON)");
   app.add_flag("--verify", a.verify, "check the index and every brick's checksum, decode every brick");
   app.add_flag("--check-levels", a.check_levels,
@@ -74,6 +75,7 @@ brickfmt::Result<InspectRequest> resolve_request(const InspectArgs& a) {
   r.path = a.path;
   r.output = a.output;
   r.common = a.common;
+  r.step = a.step;
   if ((a.extract_level >= 0 || !a.extract_brick.empty()) && a.output.empty())
     return invalid_argument("--extract-level and --extract-brick need -o OUT.raw");
   if (!a.rebrick.empty()) {

@@ -18,6 +18,7 @@ struct InspectArgs {
   std::string path, output, extract_brick, rebrick;
   int extract_level = -1;
   bool bricks = false, verify = false, check_levels = false;
+  std::optional<std::int64_t> step;  // with a series manifest: step K's file
   brickcli::CommonOptions common;
 };
 
@@ -38,6 +39,9 @@ struct InspectRequest {
   std::size_t level = 0;               // kExtractLevel, kExtractBrick
   brickfmt::Vec3u brick{0, 0, 0};      // kExtractBrick
   std::optional<RebrickSpec> rebrick;  // kExtractBrick, kBricks
+  // A series manifest's step (spec/SERIES.md): the action works on its file. Without it a
+  // manifest is summarised (kDescribe) or its steps checked (kVerify).
+  std::optional<std::int64_t> step;
   brickcli::CommonOptions common;
 };
 

@@ -7,6 +7,7 @@
 #include "cli_common.hpp"
 #include "inspect_actions.hpp"
 #include "inspect_options.hpp"
+#include "inspect_series.hpp"
 #include "tool_main.hpp"
 
 using namespace brickcli;
@@ -113,7 +114,7 @@ int run_bricks(const InspectRequest& q, const brickfmt::Reader& r, const Rebrick
   return kExitOk;
 }
 
-int run(const InspectRequest& q) {
+int run_file(const InspectRequest& q) {
   auto reader = brickfmt::Reader::open(q.path);
   if (!reader) return fail(reader.status());
   const brickfmt::Reader& r = *reader;
@@ -141,6 +142,24 @@ int run(const InspectRequest& q) {
   return kExitOk;
 }
 
+// A series manifest (spec/SERIES.md): its summary or --verify of its steps, or with
+// --step K any action on step K's file.
+int run(const InspectRequest& q) {
+  brickfmt::SeriesManifest series;
+  auto target = resolve_step_file(q.path, q.step, &series);
+  if (!target) return fail(target.status());
+  if (*target) {
+    InspectRequest on_file = q;
+    on_file.path = **target;
+    return run_file(on_file);
+  }
+  if (q.action != InspectAction::kDescribe && q.action != InspectAction::kVerify)
+    return fail(brickfmt::invalid_argument(q.path +
+                                           " is a series manifest: --extract-level, --extract-brick, --check-levels "
+                                           "and --bricks work on one step's file (--step K)"));
+  return inspect_series(series, q.common.json, q.action == InspectAction::kVerify);
+}
+
 int run_command_line(const InspectArgs& args) {
   const auto request = resolve_request(args);
   if (!request) return fail(request.status());
@@ -161,7 +180,9 @@ int main(int argc, char** argv) {
       "  brick-inspect ct.brick --extract-level 2 -o level2.raw\n"
       "  brick-inspect ct.brick --extract-brick 0,1,2,3 -o brick.raw   (with its ghost shell)\n"
       "  brick-inspect ct.brick --rebrick 16,1 --extract-brick 0,5,2,7 -o small.raw\n"
-      "  brick-inspect ct.brick --rebrick 16 --bricks --json   (small-brick records, no decoding)\n\n"
+      "  brick-inspect ct.brick --rebrick 16 --bricks --json   (small-brick records, no decoding)\n"
+      "  brick-inspect out.series.json               a time series: its steps (--verify: their checksums)\n"
+      "  brick-inspect out.series.json --step 12 --verify   step 12's file, with any action\n\n"
       "Extracted voxels are raw little-endian, x fastest, components interleaved.\n",
       add_inspect_options, run_command_line);
 }

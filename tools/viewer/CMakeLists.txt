@@ -14,7 +14,7 @@ add_library(brick_render_cli STATIC render_cli.cpp)
 target_link_libraries(brick_render_cli PUBLIC brick_render brick_cli CLI11::CLI11)
 target_compile_options(brick_render_cli PRIVATE ${BRICKFMT_WARNINGS})
 
-add_executable(brick-view main.cpp view_options.cpp)
+add_executable(brick-view main.cpp view_options.cpp series_frames.cpp)
 target_link_libraries(brick-view PRIVATE brick_render_cli brick_render brick_cli brickfmt CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 target_compile_options(brick-view PRIVATE ${BRICKFMT_WARNINGS})

@@ -16,6 +16,7 @@
 #include "cli_common.hpp"
 #include "image_io.hpp"
 #include "render_session.hpp"
+#include "series_frames.hpp"
 #include "stats_json.hpp"
 #include "tool_main.hpp"
 #include "view_options.hpp"
@@ -196,11 +197,8 @@ int print_presets(const std::string& which) {
   return kExitOk;
 }
 
-int run(ViewRequest q) {
-  if (q.task == ViewTask::kPrintTf) return print_presets(q.out.print_tf);
-  if (q.task == ViewTask::kCompareFiles) return compare_files(q.out.compare[0], q.out.compare[1], q.common.json);
-  std::optional<tbb::global_control> threads_control;
-  if (q.common.threads > 0) threads_control.emplace(tbb::global_control::max_allowed_parallelism, q.common.threads);
+// One volume: open it, make the transfer function, place the iso value, render.
+int run_volume(ViewRequest q) {
   auto vol = open_volume(q.volume);
   if (!vol) return fail(vol.status());
   auto tf = make_transfer_function(**vol, q.tf, q.range);
@@ -210,6 +208,46 @@ int run(ViewRequest q) {
   q.settings.iso = (physical_iso - v.intercept) / v.slope;
   install_interrupt_handler();
   return q.task == ViewTask::kReference ? run_reference(q, v, *tf) : run_guided(q, v, *tf);
+}
+
+// A series manifest (spec/SERIES.md): --step K renders that step's file; otherwise every
+// step, one image (and stats, classification) per step numbered by its index, all with
+// one value range so that the frames compare.
+int run_series(const ViewRequest& q) {
+  auto series = brickfmt::read_series_manifest(q.input);
+  if (!series) return fail(series.status());
+  std::vector<const brickfmt::SeriesStep*> steps;
+  if (auto s = select_steps(*series, q.step, static_cast<unsigned>(q.views.size()), &steps); !s) return fail(s);
+  const bool many = steps.size() > 1;
+  std::optional<std::pair<double, double>> range = q.range;
+  if (many && !range) {
+    auto r = series_value_range(*series, steps, q.volume.component);
+    if (!r) return fail(r.status());
+    range = *r;
+  }
+  int worst = kExitOk;
+  for (const brickfmt::SeriesStep* s : steps) {
+    ViewRequest one = step_request(q, *series, *s, many);
+    one.range = range;
+    const std::string image = one.out.image;
+    const int rc = run_volume(std::move(one));
+    if (rc != kExitOk && rc != kExitFailure) return rc;  // an error stops; a slow view is reported and goes on
+    worst = std::max(worst, rc);
+    if (!q.common.quiet && !q.common.json && many)
+      std::fprintf(stderr, "step %lld: %s\n", (long long)s->step, image.c_str());
+  }
+  return worst;
+}
+
+int run(ViewRequest q) {
+  if (q.task == ViewTask::kPrintTf) return print_presets(q.out.print_tf);
+  if (q.task == ViewTask::kCompareFiles) return compare_files(q.out.compare[0], q.out.compare[1], q.common.json);
+  std::optional<tbb::global_control> threads_control;
+  if (q.common.threads > 0) threads_control.emplace(tbb::global_control::max_allowed_parallelism, q.common.threads);
+  if (brickfmt::is_series_manifest(q.input)) return run_series(q);
+  if (q.step)
+    return fail(brickfmt::invalid_argument("--step needs a series manifest (spec/SERIES.md), not a single file"));
+  return run_volume(std::move(q));
 }
 
 int run_command_line(const ViewArgs& args) {
@@ -230,7 +268,9 @@ int main(int argc, char** argv) {
                   "  brick-view ct.brick -o guided.png --size 800x600 --compare ref.png\n"
                   "  brick-view ct.brick -o turn.png --frames 36 --stats stats.json --pool 256MiB\n"
                   "  brick-view ct.brick -o ct.png --serve-brick 16 --classify classes.png\n"
-                  "  brick-view --compare a.png b.png\n\n"
+                  "  brick-view --compare a.png b.png\n"
+                  "  brick-view out.series.json -o frame.png     one image per time step: frame-0000.png, ...\n"
+                  "  brick-view out.series.json --step 12 -o s12.png --frames 36\n\n"
                   "Camera: orbits the volume's centre; azimuth about the volume's z axis (0 looks along +y),\n"
                   "elevation above its xy plane; --distance in bounding-sphere radii (default: the sphere fits).\n"
                   "Transfer functions: presets ") +

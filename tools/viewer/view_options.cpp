@@ -19,7 +19,8 @@ void add_camera_options(CLI::App& app, ViewArgs& a) {
   app.add_option("--zoom", a.camera.zoom, "divides the distance (default 1)");
   app.add_option("--zoom-to", a.zoom_to, "with --frames: zoom of the last view (a zoom-in sequence)");
   app.add_option("--fov", a.camera.fov_deg, "vertical field of view, degrees (default 30)");
-  app.add_option("--frames", a.frames, "views in a full turn of azimuth (default 1)");
+  app.add_option("--frames", a.frames, "views in a full turn of azimuth (default 1); with a series: one per step");
+  app.add_option("--step", a.step, "K: with a series manifest, render only step K (default: every step)");
 }
 
 void add_sampling_options(CLI::App& app, ViewArgs& a) {
@@ -134,7 +135,7 @@ brickfmt::Result<std::optional<std::pair<double, double>>> resolve_range(const s
 }  // namespace
 
 void add_view_options(CLI::App& app, ViewArgs& a) {
-  app.add_option("input", a.input, "the .brick file");
+  app.add_option("input", a.input, "the .brick file, or a series manifest (spec/SERIES.md)");
   app.add_option("-o,--output", a.out.image, "the converged image (PNG); numbered per view with --frames");
   add_camera_options(app, a);
   add_render_options(app, a.render);
@@ -148,6 +149,7 @@ brickfmt::Result<ViewRequest> resolve_request(const ViewArgs& a) {
   ViewRequest r;
   BRICKFMT_ASSIGN_OR_RETURN(r.task, task_of(a));
   r.input = a.input;
+  r.step = a.step;
   r.out = a.out;
   r.iso = a.iso;
   r.common = a.common;

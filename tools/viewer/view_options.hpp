@@ -34,6 +34,7 @@ struct ViewArgs {
   CameraSpec camera;  // azimuth, elevation, distance, zoom, fov (size comes from render)
   double zoom_to = 0;
   unsigned frames = 1;
+  std::optional<std::int64_t> step;  // with a series manifest: only step K
   RenderArgs render;
   std::string range, mode = "dvr", strategy = "greedy", policy = "frame-aware";
   std::optional<double> iso;
@@ -52,7 +53,9 @@ enum class ViewTask { kPrintTf, kCompareFiles, kReference, kGuided };
 
 struct ViewRequest {
   ViewTask task = ViewTask::kGuided;
-  std::string input;
+  std::string input;  // a .brick file, or a series manifest (spec/SERIES.md)
+  // With a series manifest: only this step (default: every step, one image each).
+  std::optional<std::int64_t> step;
   ViewOutputs out;
   std::vector<CameraSpec> views;
   std::string tf;
