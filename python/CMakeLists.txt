@@ -23,7 +23,7 @@ set(src ${CMAKE_CURRENT_SOURCE_DIR}/src)
 set(shared_sources ${src}/py_errors.cpp ${src}/py_dtype.cpp ${src}/py_build.cpp ${src}/py_sources.cpp)
 # The core: reading, rebricking, converting from memory. Depends on libbrickfmt only.
 pybind11_add_module(_brickfmt MODULE NO_EXTRAS ${src}/module.cpp ${src}/py_reader.cpp ${src}/py_rebrick.cpp
-  ${src}/py_convert.cpp ${shared_sources})
+  ${src}/py_convert.cpp ${src}/py_series.cpp ${shared_sources})
 target_link_libraries(_brickfmt PRIVATE brickfmt TBB::tbb)
 # convert(path): brick-convert's importers (open_volume) and its privacy filter (what may identify a
 # patient is withheld, as the tool does), in a module of its own so that `import brickfmt` does not
@@ -65,6 +65,6 @@ if(BRICKFMT_BUILD_TESTS)
     get_filename_component(name ${t} NAME_WE)
     add_test(NAME python_${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
     set_tests_properties(python_${name} PROPERTIES ENVIRONMENT
-      "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1;BRICK_INSPECT=$<TARGET_FILE:brick-inspect>;BRICK_CONVERT=$<TARGET_FILE:brick-convert>")
+      "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1;BRICK_INSPECT=$<TARGET_FILE:brick-inspect>;BRICK_CONVERT=$<TARGET_FILE:brick-convert>;BRICK_CAPTURE_TOOL=$<TARGET_FILE:brick-capture>")
   endforeach()
 endif()

@@ -237,5 +237,9 @@ class File(_arrays.Pyramid):
 def open(path, threads=None):  # noqa: A001 - the package's entry point, like h5py.File / zarr.open
     """Opens a .brick file: validates the superblock, the index and every bound.
     `threads`: how many threads a read may decode bricks on (default: all cores).
-    Raises IoError, CorruptError (naming the byte offset) or UnsupportedError."""
+    Raises IoError, CorruptError (naming the byte offset) or UnsupportedError; a
+    series manifest (spec/SERIES.md) raises InvalidArgumentError naming open_series."""
+    if _brickfmt._is_series_manifest(os.fspath(path)):
+        raise _brickfmt.InvalidArgumentError(
+            f"'{os.fspath(path)}' is a series manifest, not a .brick file: brickfmt.open_series() opens it")
     return File(path, threads)

@@ -7,6 +7,7 @@
 #include "py_convert.hpp"
 #include "py_errors.hpp"
 #include "py_reader.hpp"
+#include "py_series.hpp"
 
 PYBIND11_MODULE(_brickfmt, m) {
   m.doc() = "brickfmt's native layer: the C++ library's Reader, RebrickedView and build_file";
@@ -14,6 +15,7 @@ PYBIND11_MODULE(_brickfmt, m) {
   brickpy::register_reader(m);
   brickpy::register_rebricked_view(m);
   brickpy::register_convert(m);
+  brickpy::register_series(m);
   m.attr("library_version") = brickfmt::library_version();
   pybind11::list codecs;  // name by record codec ID, for brick records
   for (unsigned id = 0;; ++id) {

@@ -15,6 +15,14 @@ using brickfmt::Vec3u;
 
 namespace brickpy {
 
+void put_volume_geometry(py::dict& d, const brickfmt::VolumeDesc& v) {
+  d["dims"] = py::make_tuple(v.dims[0], v.dims[1], v.dims[2]);
+  d["dtype"] = dtype_of(v.type);
+  d["components"] = v.components;
+  d["spacing"] = py::make_tuple(v.spacing[0], v.spacing[1], v.spacing[2]);
+  d["origin"] = py::make_tuple(v.origin[0], v.origin[1], v.origin[2]);
+}
+
 py::dict level_dict(const brickfmt::LevelGeometry& lv) {
   py::dict d;
   d["dims"] = py::make_tuple(lv.dims[0], lv.dims[1], lv.dims[2]);
@@ -66,11 +74,7 @@ py::dict description_dict(const PyReader& p) {
   const brickfmt::VolumeDesc& v = f.volume;
   py::dict d;
   d["version"] = py::make_tuple(f.version_major, f.version_minor);
-  d["dims"] = py::make_tuple(v.dims[0], v.dims[1], v.dims[2]);
-  d["dtype"] = dtype_of(v.type);
-  d["components"] = v.components;
-  d["spacing"] = py::make_tuple(v.spacing[0], v.spacing[1], v.spacing[2]);
-  d["origin"] = py::make_tuple(v.origin[0], v.origin[1], v.origin[2]);
+  put_volume_geometry(d, v);
   py::list meta;
   for (const auto& [key, value] : v.metadata)
     meta.append(py::make_tuple(py::bytes(key), py::bytes(value)));  // any bytes: decoded in Python

@@ -23,6 +23,8 @@ void register_rebricked_view(pybind11::module_& m);
 
 // The level as a dict: dims, factors, spacing, origin, brick_grid (each x, y, z).
 pybind11::dict level_dict(const brickfmt::LevelGeometry& lv);
+// dims, dtype, components, spacing and origin (x, y, z order) into `d`.
+void put_volume_geometry(pybind11::dict& d, const brickfmt::VolumeDesc& v);
 // Raises IndexError unless `lo + i × step` (i < count) lies inside `dims` on every axis, or a step is 0.
 void check_box(const brickfmt::Vec3u& dims, const brickfmt::Vec3u& lo, const brickfmt::Vec3u& count,
                const brickfmt::Vec3u& step);
