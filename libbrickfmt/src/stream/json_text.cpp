@@ -72,7 +72,7 @@ class Parser {
       ++at_;
       JsonValue member;
       BRICKFMT_RETURN_IF_ERROR(value(&member, depth + 1));
-      v->members.emplace_back(std::move(key), std::move(member));
+      v->members.push_back({std::move(key), std::move(member)});
       skip_space();
       if (at_ < s_.size() && s_[at_] == ',') {
         ++at_;

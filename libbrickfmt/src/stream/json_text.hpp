@@ -8,20 +8,21 @@
 #include <optional>
 #include <string>
 #include <string_view>
-#include <utility>
 #include <vector>
 
 #include "brickfmt/status.hpp"
 
 namespace brickfmt::detail {
 
+struct JsonMember;
+
 struct JsonValue {
   enum class Kind { kNull, kBool, kNumber, kString, kArray, kObject };
   Kind kind = Kind::kNull;
   bool boolean = false;
-  std::string text;                                        // kString: decoded; kNumber: as written
-  std::vector<JsonValue> items;                            // kArray
-  std::vector<std::pair<std::string, JsonValue>> members;  // kObject, in order
+  std::string text;                 // kString: decoded; kNumber: as written
+  std::vector<JsonValue> items;     // kArray
+  std::vector<JsonMember> members;  // kObject, in order
 
   const JsonValue* find(std::string_view key) const;  // kObject's member, or null
   // kNumber, when it is exactly such a value (an integer without fraction or exponent
@@ -30,6 +31,13 @@ struct JsonValue {
   std::optional<std::uint64_t> as_uint64() const;
   std::optional<double> as_double() const;
   const std::string* as_string() const { return kind == Kind::kString ? &text : nullptr; }
+};
+
+// A kObject's member. Not a std::pair: Clang (the fuzz build) rejects a pair of a type
+// still being defined, which libstdc++ 12 instantiates for JsonValue's implicit members.
+struct JsonMember {
+  std::string key;
+  JsonValue value;
 };
 
 // Errors: kCorrupt naming the byte offset and what was expected.
