@@ -62,11 +62,13 @@ EOF
 }
 
 line_coverage() {  # replays each target's corpus in the coverage build
-  if [ ! -f "$cov/build.ninja" ]; then
+  # With the tools configured (the importer targets link brick_importers), but only the fuzz
+  # targets and what they link built.
+  if [ ! -f "$cov/build.ninja" ] || ! grep -q '^BRICKFMT_BUILD_TOOLS:BOOL=ON$' "$cov/CMakeCache.txt"; then
     CC=clang CXX=clang++ cmake -S "$root" -B "$cov" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBRICKFMT_FUZZ=ON \
-      -DBRICKFMT_FUZZ_COVERAGE=ON -DBRICKFMT_BUILD_TESTS=OFF -DBRICKFMT_BUILD_BENCH=OFF -DBRICKFMT_BUILD_TOOLS=OFF >/dev/null
+      -DBRICKFMT_FUZZ_COVERAGE=ON -DBRICKFMT_BUILD_TESTS=OFF -DBRICKFMT_BUILD_BENCH=OFF -DBRICKFMT_BUILD_TOOLS=ON >/dev/null
   fi
-  nice -n 19 cmake --build "$cov" -j 2 >/dev/null || return 1
+  nice -n 19 cmake --build "$cov" -j 2 --target "${@/#/fuzz_}" >/dev/null || return 1
   mkdir -p "$cov/coverage"
   for t in "$@"; do
     rm -f "$cov/coverage/$t".profraw*
@@ -75,7 +77,7 @@ line_coverage() {  # replays each target's corpus in the coverage build
     llvm-profdata merge -sparse "$cov/coverage/$t.profraw" -o "$cov/coverage/$t.profdata" &&
       llvm-cov export -summary-only -instr-profile "$cov/coverage/$t.profdata" "$cov/fuzz/fuzz_$t" \
         -object "$cov/libbrickfmt/libbrickfmt.so" \
-        -ignore-filename-regex='(^/usr/|/fuzz/|/layout/|/include/)' >"$cov/coverage/$t.json"
+        -ignore-filename-regex='(^/usr/|/fuzz/|/layout/|/include/|/tools/)' >"$cov/coverage/$t.json"
   done
 }
 

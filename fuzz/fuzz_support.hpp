@@ -1,7 +1,6 @@
-// What the fuzz targets share: the input conventions (fuzz/README.md), an
-// allocation meter that checks the documented memory limits, and the checks
-// every target makes of a result (an error is a value with a message, never a
-// crash or an exception).
+// What the library's fuzz targets share: the input conventions (fuzz/README.md)
+// and the codec targets' decoding; the checks every target makes of a result and
+// the allocation meter are fuzz_checks.hpp's.
 //
 // A codec target's input is an 8-byte header naming the brick, then the stored bytes:
 //   byte 0 voxel type id (mod 10)   byte 1 components − 1 (mod 4)   bytes 2..4 stored-box extent − 1
@@ -9,14 +8,6 @@
 // The same header is what fuzz_seeds writes in front of real bricks' stored bytes.
 #pragma once
 
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define BRICKFMT_FUZZ_METER 1
-#include <sanitizer/allocator_interface.h>
-#endif
-#endif
-
-#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -32,6 +23,7 @@
 #include "codec/codec.hpp"
 #include "codec/lossy.hpp"
 #include "codec/payload.hpp"
+#include "fuzz_checks.hpp"
 
 namespace brickfmt_fuzz {
 
@@ -39,85 +31,6 @@ namespace brickfmt_fuzz {
 // untrusted files sizes its buffers from the index, and refuses bricks above
 // its own limit before allocating (reader.hpp). 4 MiB keeps the fuzzers fast.
 inline constexpr std::uint64_t kMaxDecodedBytes = std::uint64_t{4} << 20;
-
-// Stops the fuzzer with a message: libFuzzer records the input as a crash.
-[[noreturn]] inline void fail(const std::string& what) {
-  std::fprintf(stderr, "fuzz invariant broken: %s\n", what.c_str());
-  std::abort();
-}
-
-// An error must be a value with a message and one of the codes an untrusted
-// input may give (never kOk without a value, never kInternal).
-inline void check_error(const brickfmt::Status& s, const char* where) {
-  if (s.is_ok()) return;
-  if (s.message().empty()) fail(std::string(where) + ": error without a message");
-  switch (s.code()) {
-    case brickfmt::ErrorCode::kCorrupt:
-    case brickfmt::ErrorCode::kUnsupported:
-    case brickfmt::ErrorCode::kInvalidArgument:
-    case brickfmt::ErrorCode::kOutOfMemory:
-      return;
-    default:
-      fail(std::string(where) + ": unexpected error code " + brickfmt::error_code_name(s.code()) + ": " + s.message());
-  }
-}
-
-// Live and peak bytes allocated through malloc/new (ASan's allocator hooks see
-// every allocation, the codec libraries' included). Without ASan (the coverage
-// build) it measures nothing and checks nothing.
-#ifndef BRICKFMT_FUZZ_METER
-class AllocMeter {
- public:
-  static void install() {}
-  static void start() {}
-  static void expect_at_most(std::uint64_t, const std::string&) {}
-};
-#else
-class AllocMeter {
- public:
-  static void install() {
-    static bool done = false;
-    if (!done) __sanitizer_install_malloc_and_free_hooks(&on_malloc, &on_free);
-    done = true;
-  }
-  // Starts measuring: peak() is then the most bytes live at once above the current level.
-  static void start() {
-    base().store(live().load());
-    peak_ref().store(live().load());
-  }
-  static std::uint64_t peak() { return peak_ref().load() - base().load(); }
-  // Fails when the peak since start() exceeded `limit`.
-  static void expect_at_most(std::uint64_t limit, const std::string& what) {
-    if (peak() > limit) {
-      fail(what + " allocated " + std::to_string(peak()) + " bytes at once, above its documented limit of " +
-           std::to_string(limit));
-    }
-  }
-
- private:
-  static std::atomic<std::int64_t>& live() {
-    static std::atomic<std::int64_t> v{0};
-    return v;
-  }
-  static std::atomic<std::int64_t>& base() {
-    static std::atomic<std::int64_t> v{0};
-    return v;
-  }
-  static std::atomic<std::int64_t>& peak_ref() {
-    static std::atomic<std::int64_t> v{0};
-    return v;
-  }
-  static void on_malloc(const volatile void*, std::size_t size) {
-    const std::int64_t now = live().fetch_add(static_cast<std::int64_t>(size)) + static_cast<std::int64_t>(size);
-    std::int64_t p = peak_ref().load();
-    while (now > p && !peak_ref().compare_exchange_weak(p, now)) {
-    }
-  }
-  static void on_free(const volatile void* ptr) {
-    live().fetch_sub(static_cast<std::int64_t>(__sanitizer_get_allocated_size(const_cast<const void*>(ptr))));
-  }
-};
-#endif
 
 // The brick a codec target decodes, from the 8-byte header above; false when the
 // input is shorter than the header or the brick is above kMaxDecodedBytes.

@@ -5,8 +5,7 @@ add_library(brick_importers STATIC ${BRICK_IMPORTER_SOURCES})
 target_include_directories(brick_importers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/importers)
 target_link_libraries(brick_importers PUBLIC brickfmt PRIVATE ZLIB::ZLIB)
 # Scientific and image formats, read through their reference libraries.
-# HDF5's high-level library (hdf5_hl) opens in-memory file images (H5LTopen_file_image).
-find_package(HDF5 REQUIRED COMPONENTS C HL)
+find_package(HDF5 REQUIRED COMPONENTS C)
 pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET GLOBAL netcdf)
 find_package(OpenImageIO REQUIRED)
 # Debian 12's OpenImageIO config names /usr/include/opencv4 even when OpenCV is
@@ -25,7 +24,7 @@ foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
 endforeach()
 # Global, so the tests can write their fixtures with the same libraries.
 set_target_properties(hdf5::hdf5 OpenImageIO::OpenImageIO PROPERTIES IMPORTED_GLOBAL TRUE)
-target_link_libraries(brick_importers PRIVATE hdf5::hdf5 hdf5::hdf5_hl PkgConfig::NETCDF OpenImageIO::OpenImageIO)
+target_link_libraries(brick_importers PRIVATE hdf5::hdf5 PkgConfig::NETCDF OpenImageIO::OpenImageIO)
 # DICOM series through GDCM (Debian libgdcm-dev): headers, and the codecs of
 # the compressed transfer syntaxes (JPEG, JPEG-LS, JPEG 2000, RLE).
 find_package(GDCM REQUIRED)

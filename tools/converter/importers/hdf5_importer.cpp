@@ -14,9 +14,8 @@
 // aligned to the dataset's chunks, so each chunk is decompressed once.
 //
 // From memory (a MemoryFiles source, a fuzzer's bytes) the file is opened as
-// an HDF5 file image (H5LTopen_file_image, hdf5_hl), read in place.
+// an HDF5 file image through the core driver, read in place (open_file_image).
 #include <hdf5.h>
-#include <hdf5_hl.h>
 
 #include <array>
 #include <cmath>
@@ -25,6 +24,7 @@
 
 #include "blocked_input.hpp"
 #include "data_source.hpp"
+#include "hdf5_global_heaps.hpp"
 #include "hdf5_objects.hpp"
 #include "importer_common.hpp"
 #include "importers.hpp"
@@ -36,10 +36,11 @@ using brickfmt::Status;
 using namespace detail;
 
 // An open file and the bytes it is read from (an in-memory image stays alive
-// with it: the source and holder are declared first, so they are released last).
+// with it: the source, holder and image are declared first, so they are released last).
 struct Hdf5File {
   std::unique_ptr<ByteSource> source;
-  std::vector<std::byte> holder;  // a source neither on disk nor in memory, read whole
+  std::vector<std::byte> holder;     // a source neither on disk nor in memory, read whole
+  std::unique_ptr<FileImage> image;  // HDF5's user data for an in-memory file: it must not move
   Hid file;
 };
 
@@ -82,15 +83,15 @@ bool has_hdf5_signature(std::span<const std::byte> head) {
 brickfmt::Result<Hdf5File> open_file(const InputFiles& files, const std::string& path) {
   Hdf5File f;
   BRICKFMT_ASSIGN_OR_RETURN(f.source, files.open(path));  // kIo for a missing file
+  BRICKFMT_RETURN_IF_ERROR(check_global_heaps(*f.source, "HDF5 '" + path + "'"));
   silence_hdf5();
   if (const std::string* on_disk = f.source->disk_path()) {
     f.file = Hid(H5Fopen(on_disk->c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   } else {
     BRICKFMT_ASSIGN_OR_RETURN(std::span<const std::byte> image, whole_contents(*f.source, f.holder, kMaxVolumeBytes));
     // Read-only and not copied: HDF5 neither writes to nor frees the image.
-    f.file = Hid(H5LTopen_file_image(const_cast<std::byte*>(image.data()), image.size(),
-                                     H5LT_FILE_IMAGE_DONT_COPY | H5LT_FILE_IMAGE_DONT_RELEASE),
-                 H5Fclose);
+    f.image = std::make_unique<FileImage>(FileImage{const_cast<std::byte*>(image.data()), image.size()});
+    f.file = open_file_image(*f.image);
   }
   if (!f.file.valid()) return brickfmt::corrupt("'" + path + "' is not a readable HDF5 file: " + hdf5_error());
   return f;

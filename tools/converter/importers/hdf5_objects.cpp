@@ -1,5 +1,7 @@
 #include "hdf5_objects.hpp"
 
+#include <atomic>
+
 #include "importer_common.hpp"
 
 namespace brickconv::detail {
@@ -29,6 +31,22 @@ const char* class_text(H5T_class_t c) {
   }
   return "unknown";
 }
+
+// The file image callbacks of open_file_image: the core driver's buffer is the image
+// itself (malloc hands it out, memcpy onto itself is nothing), and nothing is freed;
+// the user data is the caller's FileImage, shared by every copy of the property list.
+void* image_malloc(std::size_t size, H5FD_file_image_op_t, void* udata) {
+  auto* image = static_cast<FileImage*>(udata);
+  return size == image->size ? image->data : nullptr;
+}
+void* image_memcpy(void* dest, const void* src, std::size_t size, H5FD_file_image_op_t, void* udata) {
+  auto* image = static_cast<FileImage*>(udata);
+  return dest == src && dest == image->data && size <= image->size ? dest : nullptr;
+}
+void* image_realloc(void*, std::size_t, H5FD_file_image_op_t, void*) { return nullptr; }  // read-only
+herr_t image_free(void*, H5FD_file_image_op_t, void*) { return 0; }
+void* udata_copy(void* udata) { return udata; }
+herr_t udata_free(void*) { return 0; }
 
 herr_t visit_link(hid_t group, const char* name, const H5L_info_t* info, void* data) {
   auto* v = static_cast<DatasetListing*>(data);
@@ -114,6 +132,23 @@ herr_t visit_attribute(hid_t loc, const char* name, const H5A_info_t* /*info*/, 
 }
 
 }  // namespace
+
+Hid open_file_image(FileImage& image) {
+  if (image.data == nullptr || image.size == 0) return Hid();
+  Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5FD_file_image_callbacks_t callbacks{image_malloc, image_memcpy, image_realloc, image_free,
+                                        udata_copy,   udata_free,   &image};
+  if (!fapl.valid() || H5Pset_fapl_core(fapl.get(), 64 << 10, false) < 0 ||
+      H5Pset_file_image_callbacks(fapl.get(), &callbacks) < 0 ||
+      H5Pset_file_image(fapl.get(), image.data, image.size) < 0)
+    return Hid();
+  // A name of its own: HDF5 refuses to open a second file of a name already open. (Its
+  // core driver also tries open(2) on the name, finds nothing, and reads the image;
+  // were there such a file, the image's bytes would still be the ones read.)
+  static std::atomic<std::uint64_t> opened{0};
+  const std::string name = "brickconv_image_" + std::to_string(opened++);
+  return Hid(H5Fopen(name.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
+}
 
 void silence_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 

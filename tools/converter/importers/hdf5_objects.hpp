@@ -11,6 +11,7 @@
 #include <hdf5.h>
 
 #include <array>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <utility>
@@ -48,6 +49,19 @@ class Hid {
   hid_t id_ = H5I_INVALID_HID;
   herr_t (*close_)(hid_t) = nullptr;
 };
+
+// Bytes in memory that an HDF5 file is opened from, in place (open_file_image).
+struct FileImage {
+  void* data = nullptr;
+  std::size_t size = 0;
+};
+// Opens `image` read-only through HDF5's core driver, neither copying, writing
+// nor freeing its bytes: what H5LTopen_file_image does with DONT_COPY |
+// DONT_RELEASE, without its leak (hdf5_hl 1.10 never frees the user data it
+// allocates for those flags: 72 bytes an open). `image` and its bytes must
+// outlive the file and every object opened in it. An invalid Hid when HDF5
+// cannot open it (hdf5_error() says why).
+Hid open_file_image(FileImage& image);
 
 // HDF5 prints its error stack to stderr unless told not to; the importer
 // reports errors itself.

@@ -80,6 +80,9 @@ SliceShape shape_of(const OIIO::ImageSpec& s) {
   return {s.width, s.height, s.nchannels, type};
 }
 
+// The most a strip longer than its image may take to read (beyond 4 slices' bytes).
+constexpr std::uint64_t kMaxStripBytes = std::uint64_t{16} << 20;
+
 struct Slice {
   std::uint32_t file;
   int subimage;
@@ -128,9 +131,44 @@ class ImageStackInput final : public DescribedInput {
         static_cast<std::uint32_t>(spec.nchannels) != desc().components)
       return brickfmt::corrupt("image '" + path + "' changed while it was being read (now " + shape_of(spec).text() +
                                ")");
-    if (!in->read_image(s.subimage, 0, 0, spec.nchannels, oiio_type(desc().type), out.data()))
+    // OpenImageIO 2.4 reads a TIFF in whole strips of RowsPerStrip rows, and allocates that
+    // many rows even where the image has fewer (TIFF allows any number above the height).
+    const std::uint64_t strip_rows =
+        static_cast<std::uint64_t>(std::max(0, spec.get_int_attribute("tiff:RowsPerStrip", 0)));
+    const std::uint64_t strip_bytes = strip_rows * spec.scanline_bytes(/*native=*/true);
+    if (spec.tile_width == 0 && strip_rows > static_cast<std::uint64_t>(spec.height) &&
+        strip_bytes > std::max<std::uint64_t>(4 * out.size(), kMaxStripBytes))
+      return brickfmt::unsupported("image '" + path + "' (slice " + std::to_string(z) + "): strips of " +
+                                   std::to_string(strip_rows) + " rows (RowsPerStrip) in an image of " +
+                                   std::to_string(spec.height) + " would take " + std::to_string(strip_bytes) +
+                                   " bytes to read");
+    // Read as stored (TypeUnknown), converted here where the types differ: asked for a type,
+    // even the stored one, OpenImageIO 2.4 converts through a buffer of 64 MiB a call, or of
+    // RowsPerStrip scanlines (a number from the file) where that is more.
+    const OIIO::TypeDesc want = oiio_type(desc().type);
+    const bool as_stored = spec.channelformats.empty() && spec.format == want;
+    if (!as_stored) stored_.resize(spec.image_bytes(/*native=*/true));
+    if (!in->read_image(s.subimage, 0, 0, spec.nchannels, OIIO::TypeUnknown, as_stored ? out.data() : stored_.data()) ||
+        (!as_stored && !convert_pixels(spec, stored_.data(), want, out.data())))
       return brickfmt::corrupt("image '" + path + "' (slice " + std::to_string(z) + "): " + oiio_error(in));
     return Status::ok();
+  }
+
+  // Pixels as stored (channels of spec.format, or each of its channelformats) into
+  // `want`, channels interleaved.
+  static bool convert_pixels(const OIIO::ImageSpec& spec, const std::byte* src, OIIO::TypeDesc want, std::byte* dst) {
+    const auto src_pixel = static_cast<OIIO::stride_t>(spec.pixel_bytes(/*native=*/true));
+    const auto dst_pixel = static_cast<OIIO::stride_t>(want.size() * spec.nchannels);
+    std::size_t at = 0;
+    for (int c = 0; c < spec.nchannels; ++c) {
+      const OIIO::TypeDesc from = spec.channelformat(c);
+      if (!OIIO::convert_image(1, spec.width, spec.height, 1, src + at, from, src_pixel, src_pixel * spec.width,
+                               OIIO::AutoStride, dst + c * want.size(), want, dst_pixel, dst_pixel * spec.width,
+                               OIIO::AutoStride))
+        return false;
+      at += from.size();
+    }
+    return true;
   }
 
   FilesPtr input_;
@@ -138,6 +176,7 @@ class ImageStackInput final : public DescribedInput {
   std::vector<Slice> slices_;
   OpenImage image_;
   std::uint32_t open_file_ = 0;
+  std::vector<std::byte> stored_;  // a slice as stored, where it is converted
 };
 
 // ImageJ's TIFF description: "ImageJ=1.x\nimages=..\nspacing=2.5\nunit=micron\n".

@@ -121,6 +121,8 @@ class Walker {
       if (g != 0x0002) break;
       const std::string_view vr(reinterpret_cast<const char*>(h + 4), 2);
       if (!in(vr, kKnownVRs)) return fail(pos, "File Meta element " + hex_tag(g, e) + " has no valid VR");
+      // No File Meta element is a sequence (PS3.10 Table 7.1-1), and GDCM asserts on one.
+      if (vr == "SQ") return fail(pos, "File Meta element " + hex_tag(g, e) + " is a sequence");
       std::uint64_t header = 8, length = u16(h + 6, false);
       if (in(vr, kLongVRs)) {
         if (pos + 12 > cur_.size()) return fail(pos, "the file ends in the File Meta Information");

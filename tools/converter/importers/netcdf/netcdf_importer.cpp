@@ -34,6 +34,7 @@
 #include "blocked_input.hpp"
 #include "brickfmt/voxel_dispatch.hpp"
 #include "data_source.hpp"
+#include "hdf5_global_heaps.hpp"
 #include "importer_common.hpp"
 #include "importers.hpp"
 #include "netcdf_classic_layout.hpp"
@@ -169,7 +170,8 @@ const char* format_text(int fmt) {
   return "unknown";
 }
 
-// A classic header is checked first (NetCDF-C trusts its counts); a disk file
+// A classic header is checked first (NetCDF-C trusts its counts), a netCDF-4 file's
+// global heaps likewise (HDF5 1.10 trusts them, hdf5_global_heaps.hpp); a disk file
 // is opened by its path, any other source in place with nc_open_mem.
 brickfmt::Result<NcFile> open_file(const InputFiles& files, const std::string& path) {
   NcFile f;
@@ -177,6 +179,8 @@ brickfmt::Result<NcFile> open_file(const InputFiles& files, const std::string& p
   BRICKFMT_ASSIGN_OR_RETURN(std::string head, read_head(*f.source, 4));
   if (head.rfind("CDF", 0) == 0) {
     BRICKFMT_ASSIGN_OR_RETURN(f.layout, check_classic_header(*f.source));
+  } else {  // netCDF-4: an HDF5 file
+    BRICKFMT_RETURN_IF_ERROR(check_global_heaps(*f.source, "netCDF '" + path + "'"));
   }
   int ncid = -1;
   int orc = NC_NOERR;
