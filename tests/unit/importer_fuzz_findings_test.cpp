@@ -184,6 +184,17 @@ TEST(ImporterFuzzFindings, DicomFileMetaSequenceIsAnErrorNotAnAbort) {
   expect_corrupt("dicom", file, "(0002,0001) is a sequence");
 }
 
+// import_nrrd, third run: UndefinedBehaviorSanitizer, a reference to element 0 of an empty
+// vector in describe_volume: "space directions:" with nothing after it parsed as a list of
+// no vectors, which the per-axis count check took for the field's absence. An empty
+// value is now refused where it is parsed.
+TEST(ImporterFuzzFindings, NrrdEmptySpaceDirectionsIsAnError) {
+  const std::string header =
+      "NRRD0005\ntype: float\ndimension: 3\nsizes: 5 4 3\nspace directions: \nencoding: raw\nendian: little\n\n";
+  const auto bytes = concat({text_bytes(header), std::vector<std::byte>(5 * 4 * 3 * 4)});
+  expect_corrupt("nrrd", bytes, "space directions: expected (x,y,z) vectors or none");
+}
+
 // import_netcdf, second run: a hang (libFuzzer's 60 s timeout) in HDF5 1.10's global heap
 // decoder (H5HG__cache_heap_deserialize, under nc_inq_varndims) on a netCDF-4 file whose
 // heap collection holds a free-space object of 0 bytes: the decoder's cursor never moves.

@@ -160,7 +160,8 @@ Status parse_header(const std::string& path, const std::string& text, NrrdHeader
       }
     } else if (field == "space directions") {
       h.directions = parse_vectors(value);
-      if (!h.directions) return bad("expected (x,y,z) vectors or none");
+      // Empty is no vector per axis (and describe_volume indexes it by axis).
+      if (!h.directions || h.directions->empty()) return bad("expected (x,y,z) vectors or none");
     } else if (field == "space origin") {
       auto v = parse_vectors(value);
       if (!v || v->size() != 1 || !(*v)[0]) return bad("expected one (x,y,z) vector");
