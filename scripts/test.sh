@@ -31,7 +31,16 @@ if [ "$fuzz_seconds" -gt 0 ]; then
   phase "Fuzzing: every target for ${fuzz_seconds} s (libFuzzer, ASan + UBSan, build-fuzz)"
   "$root/scripts/fuzz.sh" --build
   for target in $("$root/scripts/fuzz.sh" --list); do
-    "$root/scripts/fuzz.sh" "$target" "$fuzz_seconds"
+    case "$target" in
+      import_hdf5)
+        # Two open findings inside HDF5 1.10.8 itself (fuzz/README.md, "Open findings") that
+        # mutation reaches within seconds: CI replays this target's seeds only, until the
+        # importer refuses those files; scripts/fuzz.sh and the campaign fuzz it in full.
+        echo "fuzz: $target: seeds replayed only (open HDF5 1.10.8 findings, fuzz/README.md)"
+        "$root/scripts/fuzz.sh" "$target" 0 -runs=0
+        ;;
+      *) "$root/scripts/fuzz.sh" "$target" "$fuzz_seconds" ;;
+    esac
   done
 fi
 

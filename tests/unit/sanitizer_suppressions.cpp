@@ -3,20 +3,20 @@
 // The fuzz-style importer tests drive these libraries into their error paths on
 // purpose, and some of those paths free nothing: NetCDF-C 4.9's nc_open on a
 // damaged netCDF-4 file, HDF5 1.10's object headers, OpenImageIO 2.4's error
-// strings when libpng longjmps out of a damaged PNG, GDCM 3.0's JPEG-LS codec on a
-// damaged frame (JPEGLSCodec::Decode returns without freeing its buffer). And one
-// that is not an error path: HDF5 1.10's H5LTopen_file_image with
-// H5LT_FILE_IMAGE_DONT_COPY | DONT_RELEASE (how the importer reads an HDF5 file from
-// memory, in place) never frees its 72-byte callback state — a six-line C program that
-// opens and closes a file image shows it; without DONT_RELEASE it is freed, but then
-// HDF5 would free our buffer. Leaks in our own code stay reported: a suppression
-// matches only stacks that pass through these libraries or functions.
+// strings when libpng longjmps out of a damaged PNG, GDCM 3.0's JPEG-LS codec (Decode
+// returns on a damaged codestream before it deletes its copy of the fragments) and its
+// bundled libjpeg (libgdcmjpeg8/12/16: a damaged JPEG frame leaves its memory pools). Leaks
+// in our own code stay reported: a suppression matches only stacks that pass through
+// these libraries (or, for GDCM, that one function). The importer fuzz targets
+// (fuzz/CMakeLists.txt) carry the same list. (HDF5's H5LTopen_file_image, which never
+// frees its 72-byte callback state with DONT_COPY | DONT_RELEASE, is no longer used: the
+// importer opens file images through the core driver itself, hdf5_objects.cpp.)
 extern "C" __attribute__((used, visibility("default"))) const char* __lsan_default_suppressions() {
   return "leak:libnetcdf.so\n"
-         "leak:H5LTopen_file_image\n"
-         "leak:gdcm::JPEGLSCodec::Decode\n"
          "leak:libhdf5_serial.so\n"
          "leak:libhdf5.so\n"
          "leak:libOpenImageIO.so\n"
-         "leak:libpng16.so\n";
+         "leak:libpng16.so\n"
+         "leak:gdcm::JPEGLSCodec::Decode\n"
+         "leak:libgdcmjpeg\n";
 }
