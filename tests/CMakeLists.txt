@@ -6,7 +6,10 @@ include(GoogleTest)
 if(BRICKFMT_TSAN)
   add_executable(brickfmt_tsan_tests unit/concurrency_stress_test.cpp unit/rebrick_test.cpp unit/ray_guidance_test.cpp
                                      unit/build_roundtrip_test.cpp tsan/tsan_suppressions.cpp)
-  target_link_libraries(brickfmt_tsan_tests PRIVATE brickfmt GTest::gtest GTest::gtest_main Threads::Threads)
+  # The round-trip test's reference means are exact rationals (support/exact_mean_reference.hpp).
+  pkg_check_modules(GMP_MPFR REQUIRED IMPORTED_TARGET gmpxx mpfr)
+  target_link_libraries(brickfmt_tsan_tests PRIVATE brickfmt GTest::gtest GTest::gtest_main Threads::Threads
+                                                    PkgConfig::GMP_MPFR)
   target_include_directories(brickfmt_tsan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_options(brickfmt_tsan_tests PRIVATE ${BRICKFMT_WARNINGS})
   gtest_discover_tests(brickfmt_tsan_tests DISCOVERY_TIMEOUT 120)

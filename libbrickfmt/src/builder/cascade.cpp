@@ -14,6 +14,7 @@
 #include "builder/plane_ring.hpp"
 #include "builder/sub_brick_stats.hpp"
 #include "builder/wide_sum.hpp"
+#include "core/tsan_handoff.hpp"
 #include "format/scalar_traits.hpp"
 
 namespace brickfmt::detail {
@@ -157,6 +158,11 @@ class Cascade {
     ErrorSlot error;
     tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, row_bricks, 1), [&](const auto& r) {
       EncodeScratch& scratch = local_scratch();
+      tsan_acquire(&scratch);  // the last merge zeroed it (tsan_handoff.hpp)
+      struct Release {
+        EncodeScratch* s;
+        ~Release() { tsan_release(s); }
+      } release{&scratch};
       for (std::uint64_t i = r.begin(); i != r.end() && !error.failed(); ++i) {
         const Vec3u pos{i % grid[0], i / grid[0], row};
         BrickRecord& rec = result_.records[first + i];
@@ -195,6 +201,7 @@ class Cascade {
 
   void merge_histogram(Level& L, EncodeScratch& s) {
     if (s.histogram.empty()) return;
+    tsan_acquire(&s);  // what the row's tasks wrote (tsan_handoff.hpp)
     for (std::uint32_t c = 0; c < comps_; ++c) {
       auto& [lo, hi] = s.touched[c];
       std::uint64_t* src = s.histogram.data() + std::size_t{c} * bins_;
@@ -208,6 +215,7 @@ class Cascade {
       L.nan_counts[c] += s.nan_counts[c];
       s.nan_counts[c] = 0;
     }
+    tsan_release(&s);
   }
 
   Status downsample(std::size_t k, std::uint64_t z, const Pending* wide) {

@@ -1,6 +1,7 @@
 // Level choice, the missing-brick set and the brick pool of a ray-guided renderer.
 #include "brickfmt/ray_guidance.hpp"
 #include "core/api_errors.hpp"
+#include "core/tsan_handoff.hpp"
 
 #include <tbb/parallel_for.h>
 
@@ -198,10 +199,12 @@ Result<PageReport> BrickPool::page_in(std::span<const std::uint64_t> keys) try {
     loaded[j] = std::make_unique_for_overwrite<float[]>(w.floats);
     errors[j] = source_.read_brick(w.level, brick_pos(w.level, w.index), component_,
                                    std::span<float>(loaded[j].get(), w.floats));
+    detail::tsan_release(loaded[j].get());  // the join below, for TSan (core/tsan_handoff.hpp)
   });
   for (std::size_t j = 0; j < load.size(); ++j) {
     if (!errors[j].is_ok()) return errors[j];
     const Want& w = load[j];
+    detail::tsan_acquire(loaded[j].get());
     slots_[w.slot].data.store(loaded[j].get(), std::memory_order_release);
     resident_bytes_ += w.floats * sizeof(float);
     ++resident_count_;
