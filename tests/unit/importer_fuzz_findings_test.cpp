@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string_view>
 #include <vector>
 
@@ -226,6 +227,23 @@ TEST(ImporterFuzzFindings, Hdf5LocalHeapLargerThanTheFileIsAnErrorNotAnAllocatio
   ASSERT_NE(heap, std::string::npos) << "HDF5 wrote no local heap";
   put_le(bytes, heap + 8, 1476395119, 8);  // the fuzzer's size
   expect_corrupt("hdf5", bytes, "claims 1476395119 bytes");
+}
+
+// The heap check finds prefixes by their signature, so the same four letters in data must
+// not make a valid file corrupt: a "HEAP" whose reserved bytes are not zero is not a heap
+// (here after the file's end of data, where HDF5 never looks), nor is a "GCOL" likewise.
+TEST(ImporterFuzzFindings, Hdf5SignaturesInDataAreNotHeaps) {
+  TempDir dir;
+  auto bytes = small_hdf5(dir);
+  ASSERT_TRUE(import_all("hdf5", bytes));
+  for (const char* signature : {"HEAP", "GCOL"}) {
+    const std::size_t at = bytes.size();
+    bytes.resize(at + 16, std::byte{0xff});  // a size far beyond the file
+    std::memcpy(bytes.data() + at, signature, 4);
+    bytes[at + 4] = std::byte{std::strcmp(signature, "HEAP") == 0 ? 0 : 1};  // the version each has
+    bytes[at + 5] = std::byte{0x2a};                                         // reserved: not zero
+  }
+  EXPECT_TRUE(import_all("hdf5", bytes));
 }
 
 // import_imagestack, second run: new[7180801020] in OpenImageIO 2.4 (TIFFInput::read_native_scanlines)

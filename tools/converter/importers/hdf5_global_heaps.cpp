@@ -19,6 +19,9 @@ std::uint64_t little_endian(const std::byte* p, unsigned bytes) {
   return v;
 }
 
+// Bytes 5..7 of a heap's or a collection's prefix, reserved (zero) in both.
+bool reserved_zero(const std::byte* h) { return h[5] == std::byte{0} && h[6] == std::byte{0} && h[7] == std::byte{0}; }
+
 // The superblock's "size of lengths" (2, 4 or 8), or nullopt without a superblock.
 brickfmt::Result<std::optional<unsigned>> length_size(const ByteSource& source) {
   for (std::uint64_t at = 0; at + 16 <= source.size(); at = at ? 2 * at : 512) {
@@ -43,7 +46,9 @@ brickfmt::Status check_collection(const ByteSource& source, std::uint64_t at, un
   std::byte h[16];
   if (at + header > source.size()) return brickfmt::Status::ok();
   BRICKFMT_RETURN_IF_ERROR(source.read_exact(at, std::span(h).first(header)));
-  if (std::to_integer<unsigned>(h[4]) != 1) return brickfmt::Status::ok();  // not a collection HDF5 would decode
+  // Version 1 and three reserved zero bytes: anything else is not a collection (a chance
+  // "GCOL" in a dataset's bytes must not make a valid file corrupt).
+  if (std::to_integer<unsigned>(h[4]) != 1 || !reserved_zero(h)) return brickfmt::Status::ok();
   const std::uint64_t size = little_endian(h + 8, lengths);
   if (size > source.size() - at) return brickfmt::Status::ok();  // HDF5 cannot read it whole: an error there
   const auto bad = [&](std::uint64_t object, const std::string& what) {
@@ -71,7 +76,8 @@ brickfmt::Status check_local_heap(const ByteSource& source, std::uint64_t at, un
   std::byte h[16];
   if (at + 8 + lengths > source.size()) return brickfmt::Status::ok();
   BRICKFMT_RETURN_IF_ERROR(source.read_exact(at, std::span(h).first(8 + lengths)));
-  if (std::to_integer<unsigned>(h[4]) != 0) return brickfmt::Status::ok();  // not a heap HDF5 would decode
+  // Version 0 and three reserved zero bytes, as for a collection.
+  if (std::to_integer<unsigned>(h[4]) != 0 || !reserved_zero(h)) return brickfmt::Status::ok();
   const std::uint64_t data = little_endian(h + 8, lengths);
   if (data > source.size())
     return brickfmt::corrupt(where + ": local heap at byte " + std::to_string(at) + " claims " + std::to_string(data) +
@@ -96,6 +102,11 @@ brickfmt::Status for_each_signature(std::span<const std::byte> window, std::size
 }  // namespace
 
 brickfmt::Status check_global_heaps(const ByteSource& source, const std::string& where) {
+  // A file on disk larger than kMaxScannedFile is not scanned: the scan reads every byte
+  // once more, which a real multi-gigabyte file should not pay for a damage that only
+  // hostile or broken files have (HDF5 then reads them unchecked, as any HDF5 tool does).
+  constexpr std::uint64_t kMaxScannedFile = std::uint64_t{1} << 30;
+  if (!source.in_memory() && source.size() > kMaxScannedFile) return brickfmt::Status::ok();
   BRICKFMT_ASSIGN_OR_RETURN(std::optional<unsigned> lengths, length_size(source));
   if (!lengths) return brickfmt::Status::ok();
   constexpr std::size_t kBlock = 1 << 20, kOverlap = sizeof(kCollection) - 2;  // a signature across blocks

@@ -19,7 +19,9 @@ namespace brickconv::detail {
 // walked object by object as HDF5 walks it, and every local heap's data size
 // against the file's. Errors: kCorrupt ("`where`: global heap at byte N: ...",
 // "`where`: local heap at byte N claims ..."), kIo. A file without an HDF5 superblock passes (HDF5 refuses it).
-// Reads the whole file once, in blocks of 1 MiB.
+// Reads the whole file once, in blocks of 1 MiB; a file on disk over 1 GiB is not scanned
+// (the cost of a second read of a large real file), one in memory always is. Only prefixes
+// with their reserved bytes zero count, so a chance signature in data is passed over.
 brickfmt::Status check_global_heaps(const ByteSource& source, const std::string& where);
 
 }  // namespace brickconv::detail
