@@ -37,7 +37,7 @@ if [ "$fuzz_seconds" -gt 0 ]; then
         # mutation reaches within seconds: CI replays this target's seeds only, until the
         # importer refuses those files; scripts/fuzz.sh and the campaign fuzz it in full.
         echo "fuzz: $target: seeds replayed only (open HDF5 1.10.8 findings, fuzz/README.md)"
-        "$root/scripts/fuzz.sh" "$target" 0 -runs=0
+        "$root/scripts/fuzz.sh" "$target" "$fuzz_seconds" -runs=0
         ;;
       *) "$root/scripts/fuzz.sh" "$target" "$fuzz_seconds" ;;
     esac

@@ -3,6 +3,7 @@ JSON manifest that lists them (spec/SERIES.md), as the streaming writer and
 brick-capture write it."""
 
 import collections
+import operator
 import os
 
 from . import _brickfmt
@@ -61,7 +62,7 @@ class Series:
     def step(self, k):
         """The File of the step numbered k (as in the manifest's `step`); KeyError if the
         series has no such step (it was never written, or its capture failed)."""
-        s = self._by_index.get(int(k))
+        s = self._by_index.get(operator.index(k))
         if s is None:
             raise KeyError(f"{self.path}: no step {k} (steps {self._range_text()})")
         return self._open(s)

@@ -76,6 +76,11 @@ def test_steps_are_found_by_number_and_position(captured):
     with pytest.raises(TypeError):
         s["0"]
     assert s[0].path == s.step(0).path and s[-4].path == s[0].path
+    assert s[np.int64(1)].path == s.step(np.int32(5)).path
+    with pytest.raises(TypeError):
+        s.step(2.7)
+    with pytest.raises(TypeError):
+        s.step("5")
 
 
 def test_open_names_open_series_for_a_manifest(captured):

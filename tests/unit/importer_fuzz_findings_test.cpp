@@ -230,20 +230,32 @@ TEST(ImporterFuzzFindings, Hdf5LocalHeapLargerThanTheFileIsAnErrorNotAnAllocatio
 }
 
 // The heap check finds prefixes by their signature, so the same four letters in data must
-// not make a valid file corrupt: a "HEAP" whose reserved bytes are not zero is not a heap
-// (here after the file's end of data, where HDF5 never looks), nor is a "GCOL" likewise.
+// not make a valid file corrupt: a "HEAP" whose data segment's address is outside the file,
+// or a "GCOL" larger than the rest of the file, is not a heap HDF5 could be pointed at (here
+// after the file's end of data, where HDF5 never looks).
 TEST(ImporterFuzzFindings, Hdf5SignaturesInDataAreNotHeaps) {
   TempDir dir;
   auto bytes = small_hdf5(dir);
   ASSERT_TRUE(import_all("hdf5", bytes));
   for (const char* signature : {"HEAP", "GCOL"}) {
     const std::size_t at = bytes.size();
-    bytes.resize(at + 16, std::byte{0xff});  // a size far beyond the file
+    bytes.resize(at + 40, std::byte{0xff});  // sizes and addresses far beyond the file
     std::memcpy(bytes.data() + at, signature, 4);
     bytes[at + 4] = std::byte{std::strcmp(signature, "HEAP") == 0 ? 0 : 1};  // the version each has
-    bytes[at + 5] = std::byte{0x2a};                                         // reserved: not zero
   }
   EXPECT_TRUE(import_all("hdf5", bytes));
+}
+
+// HDF5 skips a heap prefix's reserved bytes, so the check must too: the local heap of the
+// finding above with its reserved bytes changed is still refused before HDF5 allocates.
+TEST(ImporterFuzzFindings, Hdf5LocalHeapReservedBytesDoNotHideItsSize) {
+  TempDir dir;
+  auto bytes = small_hdf5(dir);
+  const std::size_t heap = find_text(bytes, "HEAP");
+  ASSERT_NE(heap, std::string::npos) << "HDF5 wrote no local heap";
+  bytes[heap + 5] = std::byte{0x2a};
+  put_le(bytes, heap + 8, 1476395119, 8);
+  expect_corrupt("hdf5", bytes, "claims 1476395119 bytes");
 }
 
 // import_imagestack, second run: new[7180801020] in OpenImageIO 2.4 (TIFFInput::read_native_scanlines)

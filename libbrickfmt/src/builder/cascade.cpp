@@ -200,8 +200,8 @@ class Cascade {
   }
 
   void merge_histogram(Level& L, EncodeScratch& s) {
-    if (s.histogram.empty()) return;
     tsan_acquire(&s);  // what the row's tasks wrote (tsan_handoff.hpp)
+    if (s.histogram.empty()) return;
     for (std::uint32_t c = 0; c < comps_; ++c) {
       auto& [lo, hi] = s.touched[c];
       std::uint64_t* src = s.histogram.data() + std::size_t{c} * bins_;

@@ -199,12 +199,12 @@ Result<PageReport> BrickPool::page_in(std::span<const std::uint64_t> keys) try {
     loaded[j] = std::make_unique_for_overwrite<float[]>(w.floats);
     errors[j] = source_.read_brick(w.level, brick_pos(w.level, w.index), component_,
                                    std::span<float>(loaded[j].get(), w.floats));
-    detail::tsan_release(loaded[j].get());  // the join below, for TSan (core/tsan_handoff.hpp)
+    detail::tsan_release(&errors[j]);  // everything this task wrote: the join, for TSan (core/tsan_handoff.hpp)
   });
+  for (const Status& e : errors) detail::tsan_acquire(&e);
   for (std::size_t j = 0; j < load.size(); ++j) {
     if (!errors[j].is_ok()) return errors[j];
     const Want& w = load[j];
-    detail::tsan_acquire(loaded[j].get());
     slots_[w.slot].data.store(loaded[j].get(), std::memory_order_release);
     resident_bytes_ += w.floats * sizeof(float);
     ++resident_count_;

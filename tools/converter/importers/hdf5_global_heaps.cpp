@@ -19,9 +19,6 @@ std::uint64_t little_endian(const std::byte* p, unsigned bytes) {
   return v;
 }
 
-// Bytes 5..7 of a heap's or a collection's prefix, reserved (zero) in both.
-bool reserved_zero(const std::byte* h) { return h[5] == std::byte{0} && h[6] == std::byte{0} && h[7] == std::byte{0}; }
-
 // The superblock's "size of lengths" (2, 4 or 8), or nullopt without a superblock.
 brickfmt::Result<std::optional<unsigned>> length_size(const ByteSource& source) {
   for (std::uint64_t at = 0; at + 16 <= source.size(); at = at ? 2 * at : 512) {
@@ -46,9 +43,10 @@ brickfmt::Status check_collection(const ByteSource& source, std::uint64_t at, un
   std::byte h[16];
   if (at + header > source.size()) return brickfmt::Status::ok();
   BRICKFMT_RETURN_IF_ERROR(source.read_exact(at, std::span(h).first(header)));
-  // Version 1 and three reserved zero bytes: anything else is not a collection (a chance
-  // "GCOL" in a dataset's bytes must not make a valid file corrupt).
-  if (std::to_integer<unsigned>(h[4]) != 1 || !reserved_zero(h)) return brickfmt::Status::ok();
+  // HDF5 checks the version only (its reserved bytes are skipped), so neither may we. A chance
+  // "GCOL" in a dataset's bytes almost never passes the size check below (a collection
+  // inside the file), so it cannot make a valid file corrupt.
+  if (std::to_integer<unsigned>(h[4]) != 1) return brickfmt::Status::ok();
   const std::uint64_t size = little_endian(h + 8, lengths);
   if (size > source.size() - at) return brickfmt::Status::ok();  // HDF5 cannot read it whole: an error there
   const auto bad = [&](std::uint64_t object, const std::string& what) {
@@ -73,13 +71,18 @@ brickfmt::Status check_collection(const ByteSource& source, std::uint64_t at, un
 // segment, which HDF5 1.10 allocates as told (a damaged file may say any size).
 brickfmt::Status check_local_heap(const ByteSource& source, std::uint64_t at, unsigned lengths,
                                   const std::string& where) {
-  std::byte h[16];
-  if (at + 8 + lengths > source.size()) return brickfmt::Status::ok();
-  BRICKFMT_RETURN_IF_ERROR(source.read_exact(at, std::span(h).first(8 + lengths)));
-  // Version 0 and three reserved zero bytes, as for a collection.
-  if (std::to_integer<unsigned>(h[4]) != 0 || !reserved_zero(h)) return brickfmt::Status::ok();
+  std::byte h[32];
+  if (at + 8 + 2 * lengths + 8 > source.size()) return brickfmt::Status::ok();
+  BRICKFMT_RETURN_IF_ERROR(source.read_exact(at, std::span(h).first(8 + 2 * lengths + 8)));
+  if (std::to_integer<unsigned>(h[4]) != 0) return brickfmt::Status::ok();  // HDF5 checks only this
   const std::uint64_t data = little_endian(h + 8, lengths);
-  if (data > source.size())
+  // The prefix ends with the data segment's address (8 bytes here: HDF5 files written with
+  // other offset sizes are rare, and a wrong guess only skips the check). A heap whose
+  // address lies inside the file but whose size does not fit is what HDF5 would allocate;
+  // a chance "HEAP" in a dataset's bytes has a random address, almost never inside the file,
+  // so it cannot make a valid file corrupt.
+  const std::uint64_t address = little_endian(h + 8 + 2 * lengths, 8);
+  if (address < source.size() && data > source.size())
     return brickfmt::corrupt(where + ": local heap at byte " + std::to_string(at) + " claims " + std::to_string(data) +
                              " bytes of data in a file of " + std::to_string(source.size()));
   return brickfmt::Status::ok();

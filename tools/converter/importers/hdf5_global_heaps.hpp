@@ -19,9 +19,11 @@ namespace brickconv::detail {
 // walked object by object as HDF5 walks it, and every local heap's data size
 // against the file's. Errors: kCorrupt ("`where`: global heap at byte N: ...",
 // "`where`: local heap at byte N claims ..."), kIo. A file without an HDF5 superblock passes (HDF5 refuses it).
-// Reads the whole file once, in blocks of 1 MiB; a file on disk over 1 GiB is not scanned
-// (the cost of a second read of a large real file), one in memory always is. Only prefixes
-// with their reserved bytes zero count, so a chance signature in data is passed over.
+// Reads the whole file once, in blocks of 1 MiB. A file on disk over 1 GiB is not scanned
+// (the cost of a second read of a large real file): such a file, damaged or hostile, is read
+// by HDF5 unchecked, as every HDF5 tool reads it. One in memory always is. A chance
+// signature in a dataset's bytes is passed over: a collection must fit in the file, and a
+// local heap is refused only when its data segment's address lies inside the file.
 brickfmt::Status check_global_heaps(const ByteSource& source, const std::string& where);
 
 }  // namespace brickconv::detail
