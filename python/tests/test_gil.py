@@ -43,6 +43,17 @@ def rates_around(work):
     return free, during, seconds
 
 
+def repeated(work, at_least=0.4):
+    """work() again and again until `at_least` seconds have passed: one call may be short on a
+    fast machine. Each call is still one long native call, and between calls the GIL is
+    taken for a moment only, so a held GIL would still show."""
+    def run():
+        t = time.perf_counter()
+        while time.perf_counter() - t < at_least:
+            work()
+    return run
+
+
 def ramp_with_noise(shape):
     """Smooth with some noise: compresses, but not to nothing (so decoding takes time)."""
     z, y, x = np.indices(shape, dtype=np.uint16)
@@ -54,7 +65,7 @@ def test_read_releases_the_gil(tmp_path):
     src = ramp_with_noise((64, 128, 256))
     brickfmt.convert(src, tmp_path / "g.brick", brick=32, codec="bzip2:1")
     with brickfmt.open(tmp_path / "g.brick", threads=1) as f:
-        free, during, seconds = rates_around(lambda: f[...])
+        free, during, seconds = rates_around(repeated(lambda: f[...]))
     assert seconds > 0.15, "the read was too short to tell"
     assert during > 0.25 * free, (free, during, seconds)
 
@@ -62,6 +73,6 @@ def test_read_releases_the_gil(tmp_path):
 def test_convert_releases_the_gil(tmp_path):
     src = ramp_with_noise((256, 256, 256))  # 32 MiB, lz4 on one thread
     free, during, seconds = rates_around(
-        lambda: brickfmt.convert(src, tmp_path / "c.brick", brick=32, codec="lz4", threads=1))
+        repeated(lambda: brickfmt.convert(src, tmp_path / "c.brick", brick=32, codec="lz4", threads=1)))
     assert seconds > 0.15, "the conversion was too short to tell"
     assert during > 0.25 * free, (free, during, seconds)
