@@ -52,9 +52,10 @@ class Series:
         return File(s.path, self._threads)
 
     def __getitem__(self, i):
-        if isinstance(i, bool) or not isinstance(i, int) and not hasattr(i, "__index__"):
-            raise TypeError(f"series indices must be integers, not {type(i).__name__} (s.step(k) finds step k)")
-        i = i.__index__()
+        try:
+            i = operator.index(i)
+        except TypeError:
+            raise TypeError(f"series indices must be integers, not {type(i).__name__} (s.step(k) finds step k)") from None
         if not -len(self.steps) <= i < len(self.steps):
             raise IndexError(f"series index {i} out of range for {len(self.steps)} steps")
         return self._open(self.steps[i])
